@@ -1,0 +1,101 @@
+cmake_minimum_required(VERSION 3.25)
+project(rastergi VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: references and benchmarks are meaningless in Debug.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(RASTERGI_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
+option(RASTERGI_TESTS "Build the tests" ON)
+option(RASTERGI_BENCH "Build the micro-benchmarks" ON)
+
+find_package(OpenCL REQUIRED)
+find_package(Vulkan REQUIRED)
+find_package(glm REQUIRED)
+find_package(OpenImageIO REQUIRED)
+# Debian's OpenImageIO config lists /usr/include/opencv4 although nothing we use needs
+# OpenCV; drop include paths that do not exist rather than install OpenCV's headers.
+get_target_property(_oiio_inc OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
+set(_oiio_kept "")
+foreach(_d IN LISTS _oiio_inc)
+  if(EXISTS "${_d}")
+    list(APPEND _oiio_kept "${_d}")
+  endif()
+endforeach()
+set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_kept}")
+find_package(tinyobjloader REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+
+set(RG_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+# GCC 12 reports a false -Wrestrict inside libstdc++ for "literal" + std::string&&
+# (GCC bug 105329); it would fail -Werror on ordinary string building.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  list(APPEND RG_WARNINGS -Wno-restrict)
+endif()
+if(RASTERGI_WERROR)
+  list(APPEND RG_WARNINGS -Werror)
+endif()
+
+# --- Shaders: GLSL -> SPIR-V in the build folder (never the source tree). --------
+# Built for Vulkan 1.2: lavapipe validates these clean without maintenance4.
+file(GLOB RG_SHADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/vk/shaders/*.comp
+     ${CMAKE_SOURCE_DIR}/vk/shaders/*.vert ${CMAKE_SOURCE_DIR}/vk/shaders/*.frag)
+set(RG_SPIRV_DIR ${CMAKE_BINARY_DIR}/spirv)
+set(RG_SPIRV "")
+foreach(src IN LISTS RG_SHADERS)
+  get_filename_component(name ${src} NAME)
+  set(spv ${RG_SPIRV_DIR}/${name}.spv)
+  add_custom_command(OUTPUT ${spv}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${RG_SPIRV_DIR}
+    COMMAND ${GLSLANG_VALIDATOR} --quiet -V --target-env vulkan1.2 -o ${spv} ${src}
+    DEPENDS ${src} COMMENT "glslang ${name}" VERBATIM)
+  list(APPEND RG_SPIRV ${spv})
+endforeach()
+
+# --- Embedded files: OpenCL C sources, SPIR-V and the default scene. ---------------
+file(GLOB RG_CL_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cl/*.cl ${CMAKE_SOURCE_DIR}/cl/*.h)
+set(RG_DEFAULT_SCENE ${CMAKE_SOURCE_DIR}/scenes/cornell-box/scene.json
+    ${CMAKE_SOURCE_DIR}/scenes/cornell-box/cornell-box.obj
+    ${CMAKE_SOURCE_DIR}/scenes/cornell-box/cornell-box.mtl)
+set(RG_EMBED_CPP ${CMAKE_BINARY_DIR}/embedded_files.cpp)
+set(RG_EMBED_LIST ${RG_CL_FILES} ${RG_DEFAULT_SCENE} ${RG_SPIRV})
+add_custom_command(OUTPUT ${RG_EMBED_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${RG_EMBED_CPP} -DROOT=${CMAKE_SOURCE_DIR}
+          -DSPIRV_DIR=${RG_SPIRV_DIR} "-DFILES=${RG_EMBED_LIST}"
+          -P ${CMAKE_SOURCE_DIR}/host/embed.cmake
+  DEPENDS ${RG_EMBED_LIST} ${CMAKE_SOURCE_DIR}/host/embed.cmake
+  COMMENT "Embedding kernels, shaders and the default scene" VERBATIM)
+
+# --- The library every front end links. -------------------------------------------
+file(GLOB RG_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
+list(REMOVE_ITEM RG_HOST_SOURCES ${CMAKE_SOURCE_DIR}/host/main.cpp)
+file(GLOB RG_VK_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/vk/*.cpp)
+add_library(rastergi_core STATIC ${RG_HOST_SOURCES} ${RG_VK_SOURCES} ${RG_EMBED_CPP})
+target_include_directories(rastergi_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/vk
+                           ${CMAKE_SOURCE_DIR})
+target_compile_definitions(rastergi_core PUBLIC CL_TARGET_OPENCL_VERSION=120
+                           $<$<CONFIG:Debug>:RASTERGI_DEBUG=1>)
+target_compile_options(rastergi_core PRIVATE ${RG_WARNINGS})
+target_link_libraries(rastergi_core PUBLIC OpenCL::OpenCL Vulkan::Vulkan glm::glm
+  OpenImageIO::OpenImageIO tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json
+  Threads::Threads)
+
+add_executable(rastergi host/main.cpp)
+target_compile_options(rastergi PRIVATE ${RG_WARNINGS})
+target_link_libraries(rastergi PRIVATE rastergi_core CLI11::CLI11)
+
+if(RASTERGI_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(RASTERGI_BENCH)
+  add_subdirectory(bench)
+endif()

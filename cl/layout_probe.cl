@@ -1,0 +1,14 @@
+/* Reports sizeof of every shared struct as the device compiler sees it, so a test can
+ * compare with the host's static_asserts (tests/cl_layout_test.cpp). */
+#include "shared_types.h"
+
+__kernel void layout_probe(__global int* out) {
+  out[0] = sizeof(RgTriangle);
+  out[1] = sizeof(RgMaterial);
+  out[2] = sizeof(RgBvhNode);
+  out[3] = sizeof(RgLight);
+  out[4] = sizeof(RgCamera);
+  out[5] = sizeof(RgTraceParams);
+  out[6] = sizeof(RgRay);
+  out[7] = sizeof(RgHit);
+}

@@ -1,0 +1,112 @@
+/* Structs shared by the host (C++) and the OpenCL C kernels. Both sides include this
+ * one file so the layouts cannot drift: scalars and 4-wide arrays only (no float3 in
+ * buffers), padding spelled out, sizes asserted on the host and reported by a probe
+ * kernel on the device (tests/cl_layout_test.cpp). */
+#ifndef RASTERGI_SHARED_TYPES_H
+#define RASTERGI_SHARED_TYPES_H
+
+#ifdef __OPENCL_C_VERSION__
+typedef uint rg_u32;
+typedef int rg_i32;
+#else
+#include <cstdint>
+typedef std::uint32_t rg_u32;
+typedef std::int32_t rg_i32;
+#endif
+
+/* Material models: only what the scenes need. */
+#define RG_MAT_DIFFUSE 0
+#define RG_MAT_MIRROR 1
+#define RG_MAT_GLASS 2
+
+/* Estimator terms (DESIGN.md), in the order images are stored. */
+#define RG_TERM_EMITTED 0
+#define RG_TERM_DIRECT 1
+#define RG_TERM_CAUSTIC 2
+#define RG_TERM_INDIRECT 3
+#define RG_NUM_TERMS 4
+
+/* A triangle's three vertices; w holds nothing (kept for 16-byte loads). The front
+ * face is the counter-clockwise one: n = (v1 - v0) x (v2 - v0). */
+typedef struct RgTriangle {
+  float v0[4];
+  float v1[4];
+  float v2[4];
+} RgTriangle;
+
+/* color: Lambertian albedo, mirror reflectance (Ks) or glass transmittance (Tf).
+ * emission: radiance leaving the front face (one-sided). */
+typedef struct RgMaterial {
+  float color[3];
+  rg_i32 type;
+  float emission[3];
+  float ior;
+} RgMaterial;
+
+/* A flattened BVH node. Interior (count == 0): the first child is the next node,
+ * the second is at `offset`. Leaf (count > 0): triangles [offset, offset+count) of
+ * the BVH's triangle order. */
+typedef struct RgBvhNode {
+  float bmin[3];
+  rg_i32 offset;
+  float bmax[3];
+  rg_i32 count;
+} RgBvhNode;
+
+/* An emissive triangle, sampled in proportion to its power via the cdf. */
+typedef struct RgLight {
+  rg_i32 triangle;
+  float area;
+  float power; /* area * pi * mean(emission) */
+  float cdf;   /* inclusive prefix sum of power / total power */
+} RgLight;
+
+/* Pinhole camera: ray through pixel (px, py) is normalize(forward + (2u-1)*right +
+ * (1-2v)*up) with u, v in [0,1] across the image; right/up already scaled by tan(fov/2). */
+typedef struct RgCamera {
+  float eye[4];
+  float forward[4];
+  float right[4];
+  float up[4];
+  rg_i32 width;
+  rg_i32 height;
+  rg_i32 pad0;
+  rg_i32 pad1;
+} RgCamera;
+
+/* Settings of one path-tracing launch. */
+typedef struct RgTraceParams {
+  rg_u32 seed;
+  rg_u32 first_sample; /* index of this launch's first sample per pixel */
+  rg_u32 samples;      /* samples per pixel in this launch */
+  rg_u32 max_depth;    /* hard cap on bounces; Russian roulette ends paths first */
+  float ray_epsilon;   /* scene-scaled offset for secondary ray origins */
+  rg_i32 num_lights;
+  float total_light_power;
+  rg_i32 pad0;
+} RgTraceParams;
+
+/* A ray for the BVH query kernel used by tests and benchmarks. */
+typedef struct RgRay {
+  float org[4]; /* w: tmin */
+  float dir[4]; /* w: tmax */
+} RgRay;
+
+typedef struct RgHit {
+  float t;         /* distance along dir, or -1 for a miss */
+  rg_i32 triangle; /* index in the scene's triangle order, or -1 */
+  float u, v;      /* barycentrics of v1 and v2 */
+} RgHit;
+
+#ifndef __OPENCL_C_VERSION__
+static_assert(sizeof(RgTriangle) == 48);
+static_assert(sizeof(RgMaterial) == 32);
+static_assert(sizeof(RgBvhNode) == 32);
+static_assert(sizeof(RgLight) == 16);
+static_assert(sizeof(RgCamera) == 80);
+static_assert(sizeof(RgTraceParams) == 32);
+static_assert(sizeof(RgRay) == 32);
+static_assert(sizeof(RgHit) == 16);
+#endif
+
+#endif /* RASTERGI_SHARED_TYPES_H */

@@ -1,0 +1,58 @@
+// Scene upload and the light list.
+#include "cl_scene.h"
+
+#include <glm/glm.hpp>
+
+#include "error.h"
+
+namespace rg {
+
+SceneArrays build_scene_arrays(const Scene& scene) {
+  SceneArrays a;
+  a.bvh = build_bvh(scene.triangles);
+  a.tris = a.bvh.reorder(scene.triangles);
+  a.tri_material = a.bvh.reorder(scene.tri_material);
+  a.tri_light_pdf.assign(a.tris.size(), 0.0f);
+  double total = 0.0;
+  for (std::size_t i = 0; i < a.tris.size(); ++i) {
+    const RgMaterial& m = scene.materials[a.tri_material[i]];
+    const float le = (m.emission[0] + m.emission[1] + m.emission[2]) / 3.0f;
+    if (le <= 0.0f) continue;
+    const RgTriangle& t = a.tris[i];
+    glm::vec3 v0(t.v0[0], t.v0[1], t.v0[2]), v1(t.v1[0], t.v1[1], t.v1[2]),
+        v2(t.v2[0], t.v2[1], t.v2[2]);
+    const float area = 0.5f * glm::length(glm::cross(v1 - v0, v2 - v0));
+    if (!(area > 0.0f)) continue;
+    RgLight l{};
+    l.triangle = static_cast<int>(i);
+    l.area = area;
+    l.power = area * 3.14159265f * le;
+    total += l.power;
+    a.lights.push_back(l);
+  }
+  if (a.lights.empty() || !(total > 0.0) || !std::isfinite(total))
+    throw Error(scene.source + ": scene has no emitter with positive area and finite power");
+  double run = 0.0;
+  for (RgLight& l : a.lights) {
+    run += l.power;
+    l.cdf = static_cast<float>(run / total);
+    a.tri_light_pdf[l.triangle] = static_cast<float>(l.power / total) / l.area;
+  }
+  a.lights.back().cdf = 1.0f;  // u < 1 always lands in a bucket
+  a.total_light_power = static_cast<float>(total);
+  const glm::vec3 diag = scene.bounds_max() - scene.bounds_min();
+  a.ray_epsilon = 1e-5f * glm::length(diag);
+  return a;
+}
+
+ClScene::ClScene(const ClContext& cl, const Scene& scene) : arrays(build_scene_arrays(scene)) {
+  tris = cl.upload(arrays.tris);
+  nodes = cl.upload(arrays.bvh.nodes);
+  prim_index = cl.upload(arrays.bvh.prim_index);
+  tri_material = cl.upload(arrays.tri_material);
+  tri_light_pdf = cl.upload(arrays.tri_light_pdf);
+  materials = cl.upload(scene.materials);
+  lights = cl.upload(arrays.lights);
+}
+
+}  // namespace rg

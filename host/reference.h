@@ -1,0 +1,49 @@
+// The reference path tracer's host side: progressive launches of cl/pathtrace.cl,
+// double-precision accumulation, two independent halves for the noise estimate, and
+// the per-term, total and variance images.
+#pragma once
+
+#include <array>
+#include <atomic>
+
+#include "cl_context.h"
+#include "image.h"
+#include "scene.h"
+
+namespace rg {
+
+inline constexpr std::array<const char*, 4> kTermNames = {"emitted", "direct", "caustic",
+                                                          "indirect"};
+
+struct ReferenceOptions {
+  unsigned spp = 64;
+  unsigned seed = 1;
+  unsigned max_depth = 256;
+  int width = 0, height = 0;  // 0: the scene's resolution
+  bool progress = true;
+  const std::atomic<bool>* cancel = nullptr;  // set (e.g. by Ctrl-C) to stop after a launch
+};
+
+struct ReferenceResult {
+  std::array<Image, 4> terms;  // kTermNames order
+  Image total;                 // accumulated on its own, so terms summing to it is a check
+  Image variance;              // per channel: variance of the pixel mean of total
+  unsigned spp = 0;            // samples actually taken (fewer when cancelled)
+  bool cancelled = false;
+  double seconds = 0.0;
+  double samples_per_second = 0.0;  // camera paths per second
+  // Noise: relMSE between the two independent halves' totals (and terms), and the
+  // implied relMSE of the mean itself (a quarter of it for equal halves).
+  double halves_relmse = 0.0;
+  std::array<double, 4> term_halves_relmse{};
+  double mean_relmse() const { return halves_relmse / 4.0; }
+};
+
+ReferenceResult render_reference(const ClContext& cl, const Scene& scene,
+                                 const ReferenceOptions& options);
+
+// Writes total.exr/png, <term>.exr, variance.exr and reference.json into `dir`.
+void write_reference(const std::string& dir, const Scene& scene, const ReferenceResult& r,
+                     const ReferenceOptions& options, float exposure);
+
+}  // namespace rg

@@ -1,0 +1,170 @@
+// The reference path tracer against analytic results (pbrt-style furnace boxes) and
+// against the stored Cornell box reference; and the invariants every render keeps:
+// the four terms sum to the total, nothing is NaN or Inf, a seed reproduces an image.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cl_context.h"
+#include "image.h"
+#include "metrics.h"
+#include "reference.h"
+#include "test_scenes.h"
+
+namespace rg {
+namespace {
+
+double mean(const Image& img) {
+  double s = 0.0;
+  for (float v : img.rgb) s += v;
+  return s / static_cast<double>(img.rgb.size());
+}
+
+ReferenceResult trace(const Scene& scene, unsigned spp, unsigned seed = 1, int res = 0) {
+  ClContext cl;
+  ReferenceOptions o;
+  o.spp = spp;
+  o.seed = seed;
+  o.width = o.height = res;
+  o.progress = false;
+  return render_reference(cl, scene, o);
+}
+
+void expect_terms_sum_to_total(const ReferenceResult& r) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < r.total.rgb.size(); ++i) {
+    double sum = 0.0;
+    for (const Image& t : r.terms) sum += t.rgb[i];
+    worst = std::max(worst, std::fabs(sum - r.total.rgb[i]) / (std::fabs(r.total.rgb[i]) + 1e-3));
+  }
+  // The kernel accumulates the total on its own; only float rounding may separate them.
+  EXPECT_LT(worst, 1e-4);
+}
+
+void expect_finite(const ReferenceResult& r) {
+  for (const Image* img : {&r.total, &r.variance, &r.terms[0], &r.terms[1], &r.terms[2], &r.terms[3]})
+    for (float v : img->rgb) ASSERT_TRUE(std::isfinite(v));
+}
+
+Scene furnace(const std::string& inner) {
+  test::MemoryFiles f = test::furnace_scene(inner, 32, 1);
+  return load_scene_from(f, "f/scene.json");
+}
+
+// Walls of albedo 0.5 emitting 0.5: L = 0.5 + 0.5 L, so L = 1 everywhere. Seen directly,
+// the terms are exact too: emitted 0.5, direct 0.5 * 0.5, indirect the remaining 0.25.
+TEST(Furnace, ClosedBoxIsOneAndSplitsExactly) {
+  ReferenceResult r = trace(furnace(""), 512);
+  EXPECT_NEAR(mean(r.total), 1.0, 0.01);
+  EXPECT_NEAR(mean(r.terms[RG_TERM_EMITTED]), 0.5, 1e-6);
+  EXPECT_NEAR(mean(r.terms[RG_TERM_DIRECT]), 0.25, 0.005);
+  EXPECT_NEAR(mean(r.terms[RG_TERM_INDIRECT]), 0.25, 0.005);
+  EXPECT_EQ(mean(r.terms[RG_TERM_CAUSTIC]), 0.0);
+  expect_terms_sum_to_total(r);
+  expect_finite(r);
+}
+
+// A perfect mirror or lossless glass object changes where light goes, never how much:
+// the radiance stays 1 (every pixel, through the object or not).
+TEST(Furnace, MirrorInsideStillGivesOne) {
+  ReferenceResult r = trace(furnace("mirror"), 512);
+  EXPECT_NEAR(mean(r.total), 1.0, 0.01);
+  EXPECT_GT(mean(r.terms[RG_TERM_CAUSTIC]), 0.0);  // the walls see the mirror
+  expect_terms_sum_to_total(r);
+  expect_finite(r);
+}
+
+TEST(Furnace, GlassInsideStillGivesOne) {
+  ReferenceResult r = trace(furnace("glass"), 512);
+  EXPECT_NEAR(mean(r.total), 1.0, 0.01);
+  EXPECT_GT(mean(r.terms[RG_TERM_CAUSTIC]), 0.0);
+  expect_terms_sum_to_total(r);
+  expect_finite(r);
+}
+
+TEST(Reference, SeedReproducesImageExactly) {
+  Scene s = load_scene(test::source_path("scenes/cornell-caustics"));
+  ReferenceResult a = trace(s, 8, 5, 32), b = trace(s, 8, 5, 32), c = trace(s, 8, 6, 32);
+  EXPECT_EQ(a.total.rgb, b.total.rgb);
+  for (int t = 0; t < 4; ++t) EXPECT_EQ(a.terms[t].rgb, b.terms[t].rgb);
+  EXPECT_NE(a.total.rgb, c.total.rgb);
+}
+
+TEST(Reference, CausticsSceneTermsSumAndStayFinite) {
+  ReferenceResult r = trace(load_scene(test::source_path("scenes/cornell-caustics")), 16, 1, 64);
+  expect_terms_sum_to_total(r);
+  expect_finite(r);
+  EXPECT_GT(mean(r.terms[RG_TERM_CAUSTIC]), 0.0);
+}
+
+// A fresh low-resolution render against the stored 256x256 reference, box-filtered to
+// the same pixels: (x - ref)^2 over the two variances should average 1 if both are
+// unbiased estimates of the same image. A bias anywhere (a wrong term, a lost path)
+// drives it far above 1 at these sample counts.
+TEST(Reference, LowResolutionAgreesWithStoredReferenceWithinNoise) {
+  const std::string dir = test::source_path("scenes/cornell-box/reference");
+  Image ref = downsample(read_image(dir + "/total.exr"), 4);
+  Image ref_var = downsample(read_image(dir + "/variance.exr"), 4);
+  for (float& v : ref_var.rgb) v /= 16.0f;  // variance of a mean of 16 independent pixels
+  ReferenceResult r = trace(load_scene(test::source_path("scenes/cornell-box")), 256, 77, 64);
+  double chi = 0.0;
+  for (std::size_t i = 0; i < r.total.rgb.size(); ++i) {
+    double d = static_cast<double>(r.total.rgb[i]) - ref.rgb[i];
+    chi += d * d / (static_cast<double>(r.variance.rgb[i]) + ref_var.rgb[i] + 1e-12);
+  }
+  chi /= static_cast<double>(r.total.rgb.size());
+  EXPECT_GT(chi, 0.7);
+  EXPECT_LT(chi, 1.4);
+  std::printf("mean normalised squared difference: %.3f (expected 1)\n", chi);
+  for (int t = 0; t < 4; ++t) {
+    Image rt = downsample(read_image(dir + "/" + kTermNames[t] + ".exr"), 4);
+    EXPECT_LT(relmse(r.terms[t], rt), 0.01) << kTermNames[t];
+  }
+}
+
+TEST(ClDevice, SharedStructLayoutsMatchTheDevice) {
+  ClContext cl;
+  ClProgram p = cl.build("layout_probe.cl");
+  ClKernel k = make_kernel(p, "layout_probe");
+  ClMem out = cl.buffer(8 * sizeof(int), CL_MEM_WRITE_ONLY);
+  set_args(k, out);
+  const std::size_t one = 1;
+  CL_CHECK(clEnqueueNDRangeKernel(cl.queue(), k.get(), 1, nullptr, &one, nullptr, 0, nullptr, nullptr));
+  int s[8];
+  cl.read(out, s, sizeof s);
+  EXPECT_EQ(s[0], int(sizeof(RgTriangle)));
+  EXPECT_EQ(s[1], int(sizeof(RgMaterial)));
+  EXPECT_EQ(s[2], int(sizeof(RgBvhNode)));
+  EXPECT_EQ(s[3], int(sizeof(RgLight)));
+  EXPECT_EQ(s[4], int(sizeof(RgCamera)));
+  EXPECT_EQ(s[5], int(sizeof(RgTraceParams)));
+  EXPECT_EQ(s[6], int(sizeof(RgRay)));
+  EXPECT_EQ(s[7], int(sizeof(RgHit)));
+}
+
+TEST(ClDevice, KernelBuildFailureNamesFileAndShowsLog) {
+  ClContext cl;
+  try {
+    cl.build_source("broken.cl", "__kernel void f(__global int* x) { x[0] = undeclared_y; }");
+    FAIL() << "a broken kernel built";
+  } catch (const Error& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find("cl/broken.cl"), std::string::npos) << m;
+    EXPECT_NE(m.find("build log"), std::string::npos) << m;
+    EXPECT_NE(m.find("undeclared_y"), std::string::npos) << m;  // the compiler's own words
+  }
+}
+
+TEST(ClDevice, UnknownDeviceListsWhatWasFound) {
+  try {
+    ClContext cl({"no-such-device-xyz"});
+    FAIL();
+  } catch (const Error& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find("no-such-device-xyz"), std::string::npos) << m;
+    EXPECT_NE(m.find("0:0"), std::string::npos) << m;
+  }
+}
+
+}  // namespace
+}  // namespace rg
