@@ -3,6 +3,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <algorithm>
 #include <cstdlib>
 #include <set>
 #include <sstream>
@@ -63,7 +64,7 @@ void numbers(const std::vector<std::string>& t, std::size_t min, std::size_t max
 
 // Resolves one face index (1-based, or negative = relative) against `count` elements.
 void face_index(const std::string& s, long count, const std::string& file, long line,
-                const char* what) {
+                const char* what, const char* plural) {
   if (s.empty()) error_at(file, line, std::string("empty ") + what + " index in face");
   char* end = nullptr;
   errno = 0;
@@ -74,13 +75,13 @@ void face_index(const std::string& s, long count, const std::string& file, long 
   if (v == 0 || resolved < 1 || resolved > count)
     error_at(file, line,
              std::string("face ") + what + " index " + s + " out of range (" +
-                 std::to_string(count) + " " + what + (count == 1 ? "" : "s") + " so far)");
+                 std::to_string(count) + " " + (count == 1 ? what : plural) + " so far)");
 }
 
 }  // namespace
 
 void check_obj_text(const std::string& text, const std::string& file,
-                    std::vector<std::string>& warnings) {
+                    const std::vector<std::string>& materials, std::vector<std::string>& warnings) {
   long nv = 0, nvt = 0, nvn = 0;
   std::set<std::string> ignored;
   for_each_line(text, file, [&](long line, const std::vector<std::string>& t) {
@@ -101,21 +102,23 @@ void check_obj_text(const std::string& text, const std::string& file,
       for (std::size_t i = 1; i < t.size(); ++i) {
         const std::string& ref = t[i];
         std::size_t s1 = ref.find('/');
-        face_index(ref.substr(0, s1), nv, file, line, "vertex");
+        face_index(ref.substr(0, s1), nv, file, line, "vertex", "vertices");
         if (s1 == std::string::npos) continue;
         std::size_t s2 = ref.find('/', s1 + 1);
         std::string vt = ref.substr(s1 + 1, s2 == std::string::npos ? std::string::npos : s2 - s1 - 1);
-        if (!vt.empty()) face_index(vt, nvt, file, line, "texture coordinate");
+        if (!vt.empty()) face_index(vt, nvt, file, line, "texture coordinate", "texture coordinates");
         if (s2 != std::string::npos) {
           std::string vn = ref.substr(s2 + 1);
           if (vn.find('/') != std::string::npos)
             error_at(file, line, "malformed face vertex '" + ref + "'");
-          face_index(vn, nvn, file, line, "normal");
+          face_index(vn, nvn, file, line, "normal", "normals");
         }
       }
     } else if (k == "o" || k == "g" || k == "s" || k == "usemtl" || k == "mtllib") {
       if ((k == "usemtl" || k == "mtllib") && t.size() < 2)
         error_at(file, line, "'" + k + "' needs a name");
+      if (k == "usemtl" && std::find(materials.begin(), materials.end(), t[1]) == materials.end())
+        error_at(file, line, "usemtl '" + t[1] + "': no such material in the mtllib file(s)");
     } else if (ignored.insert(k).second) {
       warnings.push_back(file + ":" + std::to_string(line) + ": '" + k +
                          "' statements are ignored (only triangles and polygons are rendered)");
@@ -123,18 +126,18 @@ void check_obj_text(const std::string& text, const std::string& file,
   });
 }
 
-void check_mtl_text(const std::string& text, const std::string& file,
-                    std::vector<std::string>& warnings) {
-  bool have_material = false;
+std::vector<std::string> check_mtl_text(const std::string& text, const std::string& file,
+                                        std::vector<std::string>& warnings) {
+  std::vector<std::string> names;
   std::set<std::string> ignored;
   for_each_line(text, file, [&](long line, const std::vector<std::string>& t) {
     const std::string& k = t[0];
     if (k == "newmtl") {
       if (t.size() != 2) error_at(file, line, "'newmtl' needs exactly one name");
-      have_material = true;
+      names.push_back(t[1]);
       return;
     }
-    if (!have_material) error_at(file, line, "'" + k + "' before any 'newmtl'");
+    if (names.empty()) error_at(file, line, "'" + k + "' before any 'newmtl'");
     if (k == "Kd" || k == "Ks" || k == "Ke" || k == "Ka" || k == "Tf") {
       if (t.size() > 1 && (t[1] == "spectral" || t[1] == "xyz"))
         error_at(file, line, "'" + k + " " + t[1] + "' colours are not supported (use RGB)");
@@ -153,6 +156,7 @@ void check_mtl_text(const std::string& text, const std::string& file,
                          "emission only; no textures)");
     }
   });
+  return names;
 }
 
 std::vector<std::string> obj_mtllibs(const std::string& text) {

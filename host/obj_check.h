@@ -9,11 +9,12 @@
 namespace rg {
 
 // Throws rg::Error("file:line: ...") at the first malformed line; appends notes about
-// ignored statements to `warnings`.
+// ignored statements to `warnings`. `materials` are the names the MTL files define
+// (check_mtl_text returns them), so a 'usemtl' of an unknown name is caught here.
 void check_obj_text(const std::string& text, const std::string& file,
-                    std::vector<std::string>& warnings);
-void check_mtl_text(const std::string& text, const std::string& file,
-                    std::vector<std::string>& warnings);
+                    const std::vector<std::string>& materials, std::vector<std::string>& warnings);
+std::vector<std::string> check_mtl_text(const std::string& text, const std::string& file,
+                                        std::vector<std::string>& warnings);
 
 // The `mtllib` names of an OBJ text, in order.
 std::vector<std::string> obj_mtllibs(const std::string& text);

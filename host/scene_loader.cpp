@@ -221,9 +221,8 @@ Scene load_scene_from(const SceneFiles& files, const std::string& json_path) {
   } catch (const Error& e) {
     error_at(json_path, 0, std::string("obj: ") + e.what());
   }
-  check_obj_text(obj_text, obj_path, scene.warnings);
-
   std::string mtl_text, mtl_path;
+  std::vector<std::string> material_names;
   for (const std::string& lib : obj_mtllibs(obj_text)) {
     mtl_path = files.join(dir_of(obj_path), lib);
     std::string t;
@@ -232,9 +231,10 @@ Scene load_scene_from(const SceneFiles& files, const std::string& json_path) {
     } catch (const Error& e) {
       error_at(obj_path, 0, std::string("mtllib: ") + e.what());
     }
-    check_mtl_text(t, mtl_path, scene.warnings);
+    for (std::string& n : check_mtl_text(t, mtl_path, scene.warnings)) material_names.push_back(n);
     mtl_text += t + "\n";
   }
+  check_obj_text(obj_text, obj_path, material_names, scene.warnings);
   if (mtl_path.empty()) error_at(obj_path, 0, "no 'mtllib': every face needs a material");
 
   tinyobj::ObjReaderConfig cfg;

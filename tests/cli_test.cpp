@@ -1,0 +1,180 @@
+// Runs the rastergi binary on bad input: each case must exit non-zero with a message
+// that names the file and line, field or object, and leave no output behind. And one
+// good run of each subcommand.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code;
+  std::string out;
+};
+
+Result run(const std::string& args) {
+  std::string cmd = std::string(RASTERGI_BIN) + " -q " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
+}
+
+const char* kGoodObj =
+    "mtllib s.mtl\n"
+    "usemtl floor\n"
+    "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\n"
+    "f 1 4 3 2\n"
+    "usemtl lamp\n"
+    "v -0.2 1 -0.2\nv 0.2 1 -0.2\nv 0.2 1 0.2\nv -0.2 1 0.2\n"
+    "f 5 6 7 8\n";
+const char* kGoodMtl = "newmtl floor\nKd 0.5 0.5 0.5\nnewmtl lamp\nKd 0 0 0\nKe 5 5 5\n";
+const char* kGoodJson =
+    R"({"obj": "s.obj", "camera": {"eye": [0, 0.5, -3], "look_at": [0, 0.3, 0], "up": [0, 1, 0],
+  "fov_y": 40}, "resolution": [16, 16], "render": {"spp": 2}})";
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("rastergi_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    write("s.obj", kGoodObj);
+    write("s.mtl", kGoodMtl);
+    write("scene.json", kGoodJson);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  void write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+  }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  // Runs `reference` on the scene and expects failure with every `needle` in the message.
+  void expect_error(std::initializer_list<std::string> needles, const std::string& extra = "") {
+    Result r = run("reference " + path("scene.json") + " -o " + path("out") + " " + extra);
+    EXPECT_NE(r.code, 0) << r.out;
+    EXPECT_LT(r.code, 128) << "crashed: " << r.out;
+    for (const std::string& n : needles) EXPECT_NE(r.out.find(n), std::string::npos) << "missing '" << n << "' in: " << r.out;
+    EXPECT_FALSE(fs::exists(dir_ / "out" / "total.exr")) << "output left behind";
+  }
+  fs::path dir_;
+};
+
+TEST_F(Cli, GoodSceneRendersAndCompares) {
+  Result r = run("reference " + path("scene.json") + " -o " + path("out"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* f : {"total.exr", "total.png", "emitted.exr", "direct.exr", "caustic.exr",
+                        "indirect.exr", "variance.exr", "reference.json"})
+    EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
+  EXPECT_NE(r.out.find("samples/s"), std::string::npos) << r.out;
+  Result c = run("compare " + path("out/total.exr") + " " + path("out/total.exr"));
+  EXPECT_EQ(c.code, 0) << c.out;
+  EXPECT_NE(c.out.find("relMSE 0 "), std::string::npos) << c.out;
+}
+
+TEST_F(Cli, DefaultRenderSaysItIsThePathTracer) {
+  Result r = run("render -o " + path("out") + " --spp 1 --width 32 --height 32");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("reference path tracer"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "total.png"));
+}
+
+TEST_F(Cli, MissingSceneFile) { 
+  Result r = run("reference " + path("nope.json") + " -o " + path("out"));
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("nope.json: no such file"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, MissingObjNamesTheJsonField) {
+  std::string j = kGoodJson;
+  write("scene.json", j.replace(j.find("s.obj"), 5, "x.obj"));
+  expect_error({"scene.json", "obj:", "x.obj: no such file"});
+}
+
+TEST_F(Cli, MissingMtl) {
+  write("s.obj", std::string("mtllib gone.mtl\n") + (kGoodObj + 13));
+  expect_error({"s.obj", "gone.mtl: no such file"});
+}
+
+TEST_F(Cli, MalformedObjLine) {
+  write("s.obj", std::string(kGoodObj).replace(std::string(kGoodObj).find("v 1 0 -1"), 8, "v 1 x -1"));
+  expect_error({"s.obj:4:", "'x'", "not a number"});
+}
+
+TEST_F(Cli, NanVertex) {
+  write("s.obj", std::string(kGoodObj).replace(std::string(kGoodObj).find("v 1 0 1"), 7, "v 1 nan 1"));
+  expect_error({"s.obj:5:", "not a finite number"});
+}
+
+TEST_F(Cli, InfVertex) {
+  write("s.obj", std::string(kGoodObj).replace(std::string(kGoodObj).find("v 1 0 1"), 7, "v 1 0 -inf"));
+  expect_error({"s.obj:5:", "not a finite number"});
+}
+
+TEST_F(Cli, FaceIndexOutOfRange) {
+  write("s.obj", std::string(kGoodObj) + "f 1 2 99\n");
+  expect_error({"s.obj:14:", "index 99 out of range (8 vertices so far)"});
+}
+
+TEST_F(Cli, NanInMtl) {
+  write("s.mtl", "newmtl floor\nKd 0.5 nan 0.5\nnewmtl lamp\nKe 5 5 5\n");
+  expect_error({"s.mtl:2:", "not a finite number"});
+}
+
+TEST_F(Cli, SceneWithoutEmitter) {
+  write("s.mtl", "newmtl floor\nKd 0.5 0.5 0.5\nnewmtl lamp\nKd 0.5 0.5 0.5\n");
+  expect_error({"scene.json", "no emitter"});
+}
+
+TEST_F(Cli, UnknownMaterialModel) {
+  write("s.mtl", std::string(kGoodMtl) + "illum 4\n");
+  expect_error({"s.mtl", "material 'lamp'", "illum 4 is not supported"});
+}
+
+TEST_F(Cli, FaceWithoutMaterial) {
+  write("s.obj", std::string(kGoodObj) + "o stray\nusemtl nothere\nf 1 2 3\n");
+  expect_error({"s.obj:15:", "usemtl 'nothere'", "no such material"});
+}
+
+TEST_F(Cli, BadJsonField) {
+  write("scene.json", std::string(kGoodJson).replace(std::string(kGoodJson).find("40"), 2, "-5"));
+  expect_error({"scene.json", "camera.fov_y", "(0, 180)"});
+}
+
+TEST_F(Cli, UnknownJsonField) {
+  write("scene.json", std::string(kGoodJson).replace(std::string(kGoodJson).find("\"render\""), 8, "\"rendr\""));
+  expect_error({"scene.json", "rendr", "unknown field"});
+}
+
+TEST_F(Cli, MalformedJson) {
+  write("scene.json", std::string(kGoodJson).substr(0, 60));
+  expect_error({"scene.json", "invalid JSON", "line"});
+}
+
+TEST_F(Cli, AbsurdSettingsAreRefused) {
+  expect_error({"--spp"}, "--spp 0");
+  expect_error({"--width"}, "--width 100000");
+  write("scene.json", std::string(kGoodJson).replace(std::string(kGoodJson).find("[16, 16]"), 8, "[0, 16]"));
+  expect_error({"scene.json", "resolution[0]"});
+}
+
+TEST_F(Cli, CompareRefusesMismatchedImages) {
+  ASSERT_EQ(run("reference " + path("scene.json") + " -o " + path("a")).code, 0);
+  ASSERT_EQ(run("reference " + path("scene.json") + " -o " + path("b") + " --width 8 --height 8").code, 0);
+  Result r = run("compare " + path("a/total.exr") + " " + path("b/total.exr"));
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("16x16"), std::string::npos) << r.out;
+  Result m = run("compare " + path("a/total.exr") + " " + path("missing.exr"));
+  EXPECT_EQ(m.code, 1) << m.out;
+  EXPECT_NE(m.out.find("missing.exr"), std::string::npos) << m.out;
+}
+
+}  // namespace
