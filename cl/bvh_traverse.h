@@ -89,8 +89,7 @@ inline bool bvh_occluded(Bvh bvh, const RayPre* r, float tmin, float tmax) {
     if (n->count > 0) {
       for (int i = 0; i < n->count; ++i) {
         float u, v;
-        if (intersect_triangle(r, bvh.tris + n->offset + i, tmin, tmax, &u, &v) > 0.0f)
-          return true;
+        if (intersect_triangle(r, bvh.tris + n->offset + i, tmin, tmax, &u, &v) > 0.0f) return true;
       }
     } else if (sp + 2 <= RG_BVH_STACK) {
       stack[sp++] = n->offset;

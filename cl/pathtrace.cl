@@ -17,8 +17,9 @@
 
 typedef struct {
   Bvh bvh;
-  __global const int* tri_material;  /* BVH order */
-  __global const float* tri_light_pdf; /* BVH order: pdf of a point per unit area, 0 if not a light */
+  __global const int* tri_material; /* BVH order */
+  /* BVH order: the light-sampling pdf per unit area, 0 for a triangle that is no light */
+  __global const float* tri_light_pdf;
   __global const RgMaterial* materials;
   __global const RgLight* lights;
 } SceneView;
@@ -33,12 +34,22 @@ inline float3 offset_origin(float3 p, float3 n, float3 dir, float eps) {
   return p + (dot(dir, n) > 0.0f ? n : -n) * ray_eps(eps, p);
 }
 
+/* The power heuristic for the sampler with pdf a against the one with pdf b, written
+ * so that neither huge nor zero pdfs give NaN. */
+inline float power_heuristic(float a, float b) {
+  if (!(b > 0.0f)) return 1.0f;
+  float r = a / b;
+  return isinf(r) ? 1.0f : r * r / (r * r + 1.0f);
+}
+
 /* Direct light at a diffuse point from one light sample, MIS-weighted against the
- * cosine sampling that can also find it. Returns the radiance (without the path's
- * throughput). */
+ * cosine sampling that can also find it, unless `alone` (the path ends here, so the
+ * cosine-sampled ray that would carry the rest of the weight is never traced).
+ * Returns the radiance (without the path's throughput). */
 inline float3 next_event(const SceneView* s, __constant const RgTraceParams* prm, float3 p,
-                         float3 n, float3 albedo, Rng* rng) {
-  float ul = rng_float(rng), u1 = rng_float(rng), u2 = rng_float(rng);
+                         float3 n, float3 albedo, bool alone, Rng* rng) {
+  uint ul = rng_next(rng);
+  float u1 = rng_float(rng), u2 = rng_float(rng);
   int li = pick_light(s->lights, prm->num_lights, ul);
   __global const RgLight* light = s->lights + li;
   __global const RgTriangle* lt = s->bvh.tris + light->triangle;
@@ -50,15 +61,21 @@ inline float3 next_event(const SceneView* s, __constant const RgTraceParams* prm
   float cos_x = dot(wi, n);
   float3 nl = triangle_normal(lt);
   float cos_l = -dot(wi, nl);
-  if (cos_x <= 0.0f || cos_l <= 0.0f) return (float3)(0.0f);
+  if (!(cos_x > 0.0f) || !(cos_l > 0.0f)) return (float3)(0.0f);
+  /* Both ends pushed off their surfaces toward each other: the segment then cannot
+   * cross the light's own plane, however grazing (a shadow ray aimed at y itself
+   * would hit the light, or its neighbour in the quad, at steep angles). */
   float3 org = offset_origin(p, n, wi, prm->ray_epsilon);
-  RayPre r = ray_pre(org, wi);
-  float tmax = length(y - org) - 2.0f * ray_eps(prm->ray_epsilon, y);
-  if (tmax <= 0.0f || bvh_occluded(s->bvh, &r, 0.0f, tmax)) return (float3)(0.0f);
+  float3 target = y + nl * ray_eps(prm->ray_epsilon, y);
+  float3 seg = target - org;
+  float seg_len = length(seg);
+  if (!(seg_len > 0.0f)) return (float3)(0.0f);
+  RayPre r = ray_pre(org, seg / seg_len);
+  if (bvh_occluded(s->bvh, &r, 0.0f, seg_len * (1.0f - 1e-6f))) return (float3)(0.0f);
   float pdf_area = s->tri_light_pdf[light->triangle];
   float pdf_light = pdf_area * dist2 / cos_l;
   float pdf_bsdf = cos_x / RG_PI;
-  float w = pdf_light * pdf_light / (pdf_light * pdf_light + pdf_bsdf * pdf_bsdf);
+  float w = alone ? 1.0f : power_heuristic(pdf_light, pdf_bsdf);
   float3 le = mat_emission(s->materials + s->tri_material[light->triangle]);
   return albedo / RG_PI * le * (cos_x * w / pdf_light);
 }
@@ -101,6 +118,7 @@ __kernel void pathtrace(__global const RgTriangle* tris, __global const RgBvhNod
     int emit_term = RG_TERM_EMITTED, later_term = RG_TERM_INDIRECT;
     bool prev_diffuse = false;
     float prev_pdf_bsdf = 0.0f;
+    float3 prev_p = org; /* the last diffuse vertex, for the MIS light pdf */
 
     for (uint depth = 0; depth < prm->max_depth; ++depth) {
       RayPre r = ray_pre(org, dir);
@@ -120,9 +138,11 @@ __kernel void pathtrace(__global const RgTriangle* tris, __global const RgBvhNod
       if (cos_in > 0.0f && (le.x > 0.0f || le.y > 0.0f || le.z > 0.0f)) {
         float w = 1.0f;
         if (prev_diffuse) {
-          float pdf_light = tri_light_pdf[tri] * t * t / cos_in;
-          w = prev_pdf_bsdf * prev_pdf_bsdf /
-              (prev_pdf_bsdf * prev_pdf_bsdf + pdf_light * pdf_light);
+          /* The distance from the vertex itself, as next_event measures it, not from
+           * the offset ray origin: the two weights must sum to one. */
+          float3 d = p - prev_p;
+          float pdf_light = tri_light_pdf[tri] * dot(d, d) / cos_in;
+          w = power_heuristic(prev_pdf_bsdf, pdf_light);
         }
         float3 c = beta * le * w;
         sample[emit_term] += c;
@@ -144,13 +164,15 @@ __kernel void pathtrace(__global const RgTriangle* tris, __global const RgBvhNod
         }
         float3 albedo = mat_color(m);
         if (prm->num_lights > 0) {
-          float3 c = beta * next_event(&s, prm, p, n, albedo, &rng);
+          const bool last = depth + 1 >= prm->max_depth;
+          float3 c = beta * next_event(&s, prm, p, n, albedo, last, &rng);
           sample[nee_term] += c;
           total += c;
         }
         dir = cosine_hemisphere(n, rng_float(&rng), rng_float(&rng));
         prev_pdf_bsdf = fmax(dot(dir, n), 0.0f) / RG_PI;
         prev_diffuse = true;
+        prev_p = p;
         beta *= albedo;
         if (prev_pdf_bsdf <= 0.0f) break;
       } else if (m->type == RG_MAT_MIRROR) {

@@ -33,6 +33,8 @@ inline Rng rng_make(uint seed, uint pixel, uint sample) {
 }
 
 /* Uniform in [0, 1): the top 24 bits, so 1.0f can never come out. */
-inline float rng_float(Rng* r) { return (float)(rng_next(r) >> 8) * (1.0f / 16777216.0f); }
+inline float rng_float(Rng* r) {
+  return (float)(rng_next(r) >> 8) * (1.0f / 16777216.0f);
+}
 
 #endif

@@ -26,12 +26,12 @@ inline float3 cosine_hemisphere(float3 n, float u1, float u2) {
   return normalize(r * cos(phi) * t + r * sin(phi) * b + z * n);
 }
 
-/* Index of the light whose cdf bucket holds u (lights[i].cdf is inclusive). */
-inline int pick_light(__global const RgLight* lights, int n, float u) {
+/* The first light whose threshold is >= u (see RgLight). */
+inline int pick_light(__global const RgLight* lights, int n, uint u) {
   int lo = 0, hi = n - 1;
   while (lo < hi) {
     int mid = (lo + hi) / 2;
-    if (u < lights[mid].cdf)
+    if (u <= lights[mid].threshold)
       hi = mid;
     else
       lo = mid + 1;
@@ -66,7 +66,11 @@ inline float fresnel_dielectric(float cos_i, float eta, float* cos_t) {
   return 0.5f * (rs * rs + rp * rp);
 }
 
-inline float3 mat_color(__global const RgMaterial* m) { return vload3(0, m->color); }
-inline float3 mat_emission(__global const RgMaterial* m) { return vload3(0, m->emission); }
+inline float3 mat_color(__global const RgMaterial* m) {
+  return vload3(0, m->color);
+}
+inline float3 mat_emission(__global const RgMaterial* m) {
+  return vload3(0, m->emission);
+}
 
 #endif

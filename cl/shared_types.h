@@ -53,12 +53,15 @@ typedef struct RgBvhNode {
   rg_i32 count;
 } RgBvhNode;
 
-/* An emissive triangle, sampled in proportion to its power via the cdf. */
+/* An emissive triangle, sampled in proportion to its power. A uniform 32-bit u picks
+ * the first light with u <= threshold, so light i is chosen with probability exactly
+ * (threshold_i - threshold_{i-1}) / 2^32 (threshold_{-1} = -1), the value the kernels
+ * use as its pdf: sampling and MIS can never disagree through rounding. */
 typedef struct RgLight {
   rg_i32 triangle;
   float area;
   float power; /* area * pi * mean(emission) */
-  float cdf;   /* inclusive prefix sum of power / total power */
+  rg_u32 threshold;
 } RgLight;
 
 /* Pinhole camera: ray through pixel (px, py) is normalize(forward + (2u-1)*right +

@@ -1,5 +1,5 @@
-/* Watertight ray/triangle intersection (Woop, Benthin, Wald, JCGT 2013): rays through
- * a shared edge or vertex hit exactly one of the triangles, so closed meshes do not
+/* Watertight ray/triangle intersection (Woop, Benthin, Wald, JCGT 2013): a ray through
+ * a shared edge or vertex hits at least one of the triangles, so closed meshes do not
  * leak. Falls back to double precision when an edge function is exactly zero. */
 #ifndef RASTERGI_TRIANGLE_H
 #define RASTERGI_TRIANGLE_H
@@ -10,6 +10,11 @@
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #endif
 
+/* OpenCL contracts a*b - c*d into fma by default; then the edge function of a shared
+ * edge is no longer the exact negative of its neighbour's, and rays within an ulp of
+ * the edge miss both triangles. Watertightness needs plain, separately rounded ops. */
+#pragma OPENCL FP_CONTRACT OFF
+
 /* Per-ray constants of the watertight test. */
 typedef struct {
   float3 org;
@@ -19,7 +24,9 @@ typedef struct {
   float sx, sy, sz;
 } RayPre;
 
-inline float vget(float3 v, int k) { return k == 0 ? v.x : (k == 1 ? v.y : v.z); }
+inline float vget(float3 v, int k) {
+  return k == 0 ? v.x : (k == 1 ? v.y : v.z);
+}
 
 inline RayPre ray_pre(float3 org, float3 dir) {
   RayPre r;

@@ -54,7 +54,8 @@ class Builder {
     const int count = end - begin;
     int mid = count <= 1 || depth >= Bvh::kMaxDepth ? -1 : split(begin, end, box, cbox);
     if (mid < 0) {
-      if (count > kMaxLeaf && depth < Bvh::kMaxDepth) mid = begin + count / 2;  // SAH gave up
+      if (count > kMaxLeaf && depth < Bvh::kMaxDepth)
+        mid = begin + count / 2;  // SAH gave up
       else {
         make_leaf(node, begin, count);
         return;

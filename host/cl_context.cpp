@@ -1,12 +1,12 @@
 // OpenCL device selection, program builds and buffers.
 #include "cl_context.h"
 
+#include <unistd.h>
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "embedded_files.h"
 #include "error.h"
@@ -65,8 +65,8 @@ std::vector<Found> enumerate() {
       f.info.device = static_cast<int>(d);
       f.info.platform_name = platform_string(platforms[p], CL_PLATFORM_NAME);
       f.info.device_name = device_string(devs[d], CL_DEVICE_NAME);
-      CL_CHECK(clGetDeviceInfo(devs[d], CL_DEVICE_TYPE, sizeof(cl_device_type), &f.info.type,
-                               nullptr));
+      CL_CHECK(
+          clGetDeviceInfo(devs[d], CL_DEVICE_TYPE, sizeof(cl_device_type), &f.info.type, nullptr));
       out.push_back(f);
     }
   }
@@ -108,7 +108,8 @@ std::string kernels_hash() {
   std::uint64_t h = 1469598103934665603ull;
   for (const EmbeddedFile& f : embedded_files()) {
     if (std::string_view(f.path).substr(0, 3) != "cl/") continue;
-    for (const char* c = f.path; *c; ++c) h = (h ^ static_cast<unsigned char>(*c)) * 1099511628211ull;
+    for (const char* c = f.path; *c; ++c)
+      h = (h ^ static_cast<unsigned char>(*c)) * 1099511628211ull;
     for (std::size_t i = 0; i < f.size; ++i) h = (h ^ f.data[i]) * 1099511628211ull;
   }
   char buf[17];

@@ -1,6 +1,9 @@
 // Scene upload and the light list.
 #include "cl_scene.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <glm/glm.hpp>
 
 #include "error.h"
@@ -32,13 +35,30 @@ SceneArrays build_scene_arrays(const Scene& scene) {
   }
   if (a.lights.empty() || !(total > 0.0) || !std::isfinite(total))
     throw Error(scene.source + ": scene has no emitter with positive area and finite power");
+  // Integer thresholds (see RgLight); the pdf is derived from them, not from the
+  // powers, so it is exactly the probability with which the kernel picks the light.
+  // A light too weak to get any share is dropped: NEE can never pick it, and with a
+  // pdf of 0 the cosine-sampled paths that hit it keep their full weight.
   double run = 0.0;
-  for (RgLight& l : a.lights) {
+  std::uint64_t prev = 0;  // threshold of the previous light + 1
+  std::vector<RgLight> kept;
+  for (std::size_t i = 0; i < a.lights.size(); ++i) {
+    RgLight l = a.lights[i];
     run += l.power;
-    l.cdf = static_cast<float>(run / total);
-    a.tri_light_pdf[l.triangle] = static_cast<float>(l.power / total) / l.area;
+    const std::uint64_t full = std::uint64_t(1) << 32;
+    const std::uint64_t end =
+        i + 1 == a.lights.size()
+            ? full
+            : std::clamp<std::uint64_t>(
+                  static_cast<std::uint64_t>(std::llround(run / total * 4294967296.0)), prev, full);
+    if (end == prev) continue;
+    l.threshold = static_cast<rg_u32>(end - 1);
+    a.tri_light_pdf[l.triangle] =
+        static_cast<float>(static_cast<double>(end - prev) / 4294967296.0 / l.area);
+    kept.push_back(l);
+    prev = end;
   }
-  a.lights.back().cdf = 1.0f;  // u < 1 always lands in a bucket
+  a.lights = std::move(kept);
   a.total_light_power = static_cast<float>(total);
   const glm::vec3 diag = scene.bounds_max() - scene.bounds_min();
   a.ray_epsilon = 1e-5f * glm::length(diag);

@@ -22,8 +22,8 @@ void api_error(const char* api, const char* call, long code, const char* code_na
   std::string where = file;
   if (auto slash = where.find_last_of('/'); slash != std::string::npos)
     where = where.substr(slash + 1);
-  std::string msg = std::string(api) + " call failed: " + call + " returned " + code_name +
-                    " (" + std::to_string(code) + ") at " + where + ":" + std::to_string(line);
+  std::string msg = std::string(api) + " call failed: " + call + " returned " + code_name + " (" +
+                    std::to_string(code) + ") at " + where + ":" + std::to_string(line);
   if (!reason.empty()) msg += "\n" + reason;
   throw Error(msg);
 }

@@ -26,18 +26,18 @@ const char* vk_result_name(int code);
 }  // namespace rg
 
 // Checks kept in release builds: every OpenCL and Vulkan call goes through these.
-#define CL_CHECK(call)                                                                   \
-  do {                                                                                   \
-    const int rg_cl_err_ = (call);                                                       \
-    if (rg_cl_err_ != 0)                                                                 \
-      ::rg::api_error("OpenCL", #call, rg_cl_err_, ::rg::cl_error_name(rg_cl_err_),      \
-                      __FILE__, __LINE__);                                               \
+#define CL_CHECK(call)                                                                        \
+  do {                                                                                        \
+    const int rg_cl_err_ = (call);                                                            \
+    if (rg_cl_err_ != 0)                                                                      \
+      ::rg::api_error("OpenCL", #call, rg_cl_err_, ::rg::cl_error_name(rg_cl_err_), __FILE__, \
+                      __LINE__);                                                              \
   } while (0)
 
-#define VK_CHECK(call)                                                                   \
-  do {                                                                                   \
-    const int rg_vk_res_ = static_cast<int>(call);                                       \
-    if (rg_vk_res_ < 0)                                                                  \
-      ::rg::api_error("Vulkan", #call, rg_vk_res_, ::rg::vk_result_name(rg_vk_res_),     \
-                      __FILE__, __LINE__);                                               \
+#define VK_CHECK(call)                                                                         \
+  do {                                                                                         \
+    const int rg_vk_res_ = static_cast<int>(call);                                             \
+    if (rg_vk_res_ < 0)                                                                        \
+      ::rg::api_error("Vulkan", #call, rg_vk_res_, ::rg::vk_result_name(rg_vk_res_), __FILE__, \
+                      __LINE__);                                                               \
   } while (0)

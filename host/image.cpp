@@ -16,7 +16,8 @@ void write(const std::string& path, const Image& img, OIIO::ImageSpec spec, cons
            OIIO::TypeDesc type) {
   // The temporary keeps the real extension so OpenImageIO picks the right writer.
   std::filesystem::path p(path);
-  std::string tmp = (p.parent_path() / ("." + p.stem().string() + ".partial" + p.extension().string())).string();
+  std::string tmp =
+      (p.parent_path() / ("." + p.stem().string() + ".partial" + p.extension().string())).string();
   auto out = OIIO::ImageOutput::create(path);
   if (!out) throw Error(path + ": cannot write: " + OIIO::geterror());
   if (!out->open(tmp, spec) || !out->write_image(type, data) || !out->close()) {

@@ -24,7 +24,8 @@ void on_sigint(int) {
 
 rg::Scene load(const std::string& path) {
   rg::Scene s = path.empty() ? rg::load_default_scene() : rg::load_scene(path);
-  for (const std::string& w : s.warnings) std::fprintf(stderr, "rastergi: warning: %s\n", w.c_str());
+  for (const std::string& w : s.warnings)
+    std::fprintf(stderr, "rastergi: warning: %s\n", w.c_str());
   return s;
 }
 
@@ -41,8 +42,9 @@ struct TraceArgs {
 };
 
 void add_trace_options(CLI::App* cmd, TraceArgs& a, const char* default_out) {
-  cmd->add_option("scene", a.scene, "Scene JSON, or a folder with scene.json (default: the "
-                                    "embedded Cornell box)");
+  cmd->add_option("scene", a.scene,
+                  "Scene JSON, or a folder with scene.json (default: the "
+                  "embedded Cornell box)");
   cmd->add_option("-o,--output", a.out, "Output folder")->default_val(default_out);
   cmd->add_option("--spp", a.spp, "Samples per pixel (default: the scene's render.spp)")
       ->check(CLI::Range(1u, 1u << 24));
@@ -50,7 +52,8 @@ void add_trace_options(CLI::App* cmd, TraceArgs& a, const char* default_out) {
       ->default_val(1u);
   cmd->add_option("--max-depth", a.max_depth, "Bounce cap (default: the scene's, 256)")
       ->check(CLI::Range(1u, 100000u));
-  cmd->add_option("--width", a.width, "Image width (default: the scene's)")->check(CLI::Range(1, 16384));
+  cmd->add_option("--width", a.width, "Image width (default: the scene's)")
+      ->check(CLI::Range(1, 16384));
   cmd->add_option("--height", a.height, "Image height (default: the scene's)")
       ->check(CLI::Range(1, 16384));
   cmd->add_option("--exposure", a.exposure, "PNG exposure in stops")->default_val(0.0f);
@@ -80,13 +83,15 @@ int run_trace(const TraceArgs& a, const Common& c, bool is_render) {
   std::signal(SIGINT, SIG_DFL);
   if (r.spp == 0) throw rg::Error("cancelled before the first sample: nothing written");
   rg::write_reference(a.out, scene, r, opt, a.exposure);
-  std::printf("%s: %u spp in %.2f s, %.3f M samples/s; noise: relMSE between halves %.3g "
-              "(mean's own ~%.3g)%s\n",
-              scene.name.c_str(), r.spp, r.seconds, r.samples_per_second / 1e6, r.halves_relmse,
-              r.mean_relmse(), r.cancelled ? " [cancelled: partial result]" : "");
-  std::printf("wrote %s/{total.exr,total.png,emitted.exr,direct.exr,caustic.exr,indirect.exr,"
-              "variance.exr,reference.json}\n",
-              a.out.c_str());
+  std::printf(
+      "%s: %u spp in %.2f s, %.3f M samples/s; noise: relMSE between halves %.3g "
+      "(mean's own ~%.3g)%s\n",
+      scene.name.c_str(), r.spp, r.seconds, r.samples_per_second / 1e6, r.halves_relmse,
+      r.mean_relmse(), r.cancelled ? " [cancelled: partial result]" : "");
+  std::printf(
+      "wrote %s/{total.exr,total.png,emitted.exr,direct.exr,caustic.exr,indirect.exr,"
+      "variance.exr,reference.json}\n",
+      a.out.c_str());
   return r.cancelled ? 130 : 0;
 }
 
@@ -122,20 +127,24 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
   app.fallthrough();  // global options may follow the subcommand
   Common c;
-  app.add_option("--cl-device", c.cl_device, "OpenCL device: P:D index or a name substring "
-                                             "(default: PoCL's CPU device)");
-  app.add_option("--vk-device", c.vk_device, "Vulkan device: index or a name substring "
-                                             "(default: a GPU if there is one, else lavapipe)");
+  app.add_option("--cl-device", c.cl_device,
+                 "OpenCL device: P:D index or a name substring "
+                 "(default: PoCL's CPU device)");
+  app.add_option("--vk-device", c.vk_device,
+                 "Vulkan device: index or a name substring "
+                 "(default: a GPU if there is one, else lavapipe)");
   app.add_flag("-q,--quiet", c.quiet, "No progress bars");
 
   TraceArgs render_args, ref_args;
-  CLI::App* render = app.add_subcommand("render", "Render a scene (default: the embedded Cornell box)");
+  CLI::App* render =
+      app.add_subcommand("render", "Render a scene (default: the embedded Cornell box)");
   add_trace_options(render, render_args, "out");
   CLI::App* reference =
       app.add_subcommand("reference", "Ground truth: the unbiased path tracer, split into terms");
   add_trace_options(reference, ref_args, "reference");
   std::string cmp_a, cmp_b;
-  CLI::App* compare = app.add_subcommand("compare", "relMSE and RMSE of an image against a reference");
+  CLI::App* compare =
+      app.add_subcommand("compare", "relMSE and RMSE of an image against a reference");
   compare->add_option("image", cmp_a, "Image (EXR)")->required();
   compare->add_option("reference", cmp_b, "Reference (EXR)")->required();
   CLI::App* devices = app.add_subcommand("devices", "List the OpenCL and Vulkan devices");

@@ -1,9 +1,9 @@
 // Line-by-line validation of OBJ/MTL statements (see obj_check.h).
 #include "obj_check.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
-#include <algorithm>
 #include <cstdlib>
 #include <set>
 #include <sstream>
@@ -105,8 +105,10 @@ void check_obj_text(const std::string& text, const std::string& file,
         face_index(ref.substr(0, s1), nv, file, line, "vertex", "vertices");
         if (s1 == std::string::npos) continue;
         std::size_t s2 = ref.find('/', s1 + 1);
-        std::string vt = ref.substr(s1 + 1, s2 == std::string::npos ? std::string::npos : s2 - s1 - 1);
-        if (!vt.empty()) face_index(vt, nvt, file, line, "texture coordinate", "texture coordinates");
+        std::string vt =
+            ref.substr(s1 + 1, s2 == std::string::npos ? std::string::npos : s2 - s1 - 1);
+        if (!vt.empty())
+          face_index(vt, nvt, file, line, "texture coordinate", "texture coordinates");
         if (s2 != std::string::npos) {
           std::string vn = ref.substr(s2 + 1);
           if (vn.find('/') != std::string::npos)

@@ -31,8 +31,8 @@ void Progress::update(double done, const std::string& extra) {
   const double eta = f > 0 ? secs * (1.0 - f) / f : 0.0;
   const int width = 30, fill = static_cast<int>(f * width);
   std::fprintf(stderr, "%s%s [%.*s%*s] %5.1f%%  %.1fs, eta %.1fs  %s%s", tty_ ? "\r" : "",
-               label_.c_str(), fill, "==============================", width - fill, "",
-               100.0 * f, secs, eta, extra.c_str(), tty_ ? "\033[K" : "\n");
+               label_.c_str(), fill, "==============================", width - fill, "", 100.0 * f,
+               secs, eta, extra.c_str(), tty_ ? "\033[K" : "\n");
   std::fflush(stderr);
 }
 

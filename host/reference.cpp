@@ -11,7 +11,6 @@
 
 #include "cl_scene.h"
 #include "error.h"
-#include "metrics.h"
 #include "progress.h"
 
 namespace rg {
@@ -69,8 +68,8 @@ ReferenceResult render_reference(const ClContext& cl, const Scene& scene,
     p.ray_epsilon = cs.arrays.ray_epsilon;
     p.num_lights = static_cast<int>(cs.arrays.lights.size());
     p.total_light_power = cs.arrays.total_light_power;
-    CL_CHECK(clEnqueueWriteBuffer(cl.queue(), prm_buf.get(), CL_TRUE, 0, sizeof p, &p, 0,
-                                  nullptr, nullptr));
+    CL_CHECK(clEnqueueWriteBuffer(cl.queue(), prm_buf.get(), CL_TRUE, 0, sizeof p, &p, 0, nullptr,
+                                  nullptr));
     const std::size_t global = px;
     CL_CHECK(clEnqueueNDRangeKernel(cl.queue(), kernel.get(), 1, nullptr, &global, nullptr, 0,
                                     nullptr, nullptr));
@@ -110,8 +109,8 @@ ReferenceResult render_reference(const ClContext& cl, const Scene& scene,
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.spp = done;
   r.samples_per_second = r.seconds > 0 ? static_cast<double>(px) * done / r.seconds : 0.0;
-  bar.finish(std::to_string(done) + " spp, " + std::to_string(r.samples_per_second / 1e6).substr(0, 5) +
-             " M samples/s");
+  bar.finish(std::to_string(done) + " spp, " +
+             std::to_string(r.samples_per_second / 1e6).substr(0, 5) + " M samples/s");
   if (done == 0) return r;
 
   std::vector<double> all(half[0]);
@@ -123,35 +122,33 @@ ReferenceResult render_reference(const ClContext& cl, const Scene& scene,
   for (std::size_t i = 0; i < px; ++i)
     for (int c = 0; c < 3; ++c) {
       const double m = all[(i * kSums + 4) * 3 + c] * inv;
-      const double var = done > 1 ? std::max(0.0, sumsq[i * 3 + c] * inv - m * m) * done / (done - 1)
-                                  : 0.0;
+      const double var =
+          done > 1 ? std::max(0.0, sumsq[i * 3 + c] * inv - m * m) * done / (done - 1) : 0.0;
       r.variance.rgb[3 * i + c] = static_cast<float>(var * inv);
     }
   std::size_t bad = 0;
   for (const Image* img : {&r.total, &r.terms[0], &r.terms[1], &r.terms[2], &r.terms[3]})
     for (float v : img->rgb) bad += !std::isfinite(v);
-  if (bad) throw Error("reference path tracer produced " + std::to_string(bad) + " non-finite values");
+  if (bad)
+    throw Error("reference path tracer produced " + std::to_string(bad) + " non-finite values");
 
   if (half_spp[0] > 0 && half_spp[1] > 0) {
+    // relMSE between the halves, normalised by the full mean (the better estimate of
+    // the true image), so noise in dark pixels is not overstated.
     const double ia = 1.0 / half_spp[0], ib = 1.0 / half_spp[1];
-    r.halves_relmse = relmse(to_image(half[0], 4, ia, w, h), to_image(half[1], 4, ib, w, h));
-    // Against the full mean as the reference, so noise in dark pixels is not overstated.
-    Image ha = to_image(half[0], 4, ia, w, h), hb = to_image(half[1], 4, ib, w, h);
-    double s = 0.0;
-    for (std::size_t i = 0; i < ha.rgb.size(); ++i) {
-      double d = static_cast<double>(ha.rgb[i]) - hb.rgb[i];
-      s += d * d / (static_cast<double>(r.total.rgb[i]) * r.total.rgb[i] + 0.01);
-    }
-    r.halves_relmse = s / static_cast<double>(ha.rgb.size());
-    for (int t = 0; t < 4; ++t) {
-      Image ta = to_image(half[0], t, ia, w, h), tb = to_image(half[1], t, ib, w, h);
-      double st = 0.0;
-      for (std::size_t i = 0; i < ta.rgb.size(); ++i) {
-        double d = static_cast<double>(ta.rgb[i]) - tb.rgb[i];
-        st += d * d / (static_cast<double>(r.terms[t].rgb[i]) * r.terms[t].rgb[i] + 0.01);
+    auto halves = [&](int slot, const Image& mean) {
+      Image a = to_image(half[0], slot, ia, w, h), b = to_image(half[1], slot, ib, w, h);
+      double s = 0.0;
+      for (std::size_t i = 0; i < a.rgb.size(); ++i) {
+        const double d = static_cast<double>(a.rgb[i]) - b.rgb[i];
+        s += d * d / (static_cast<double>(mean.rgb[i]) * mean.rgb[i] + 0.01);
       }
-      r.term_halves_relmse[t] = st / static_cast<double>(ta.rgb.size());
-    }
+      return s / static_cast<double>(a.rgb.size());
+    };
+    const double na = half_spp[0], nb = half_spp[1];
+    r.halves_to_mean = na * nb / ((na + nb) * (na + nb));
+    r.halves_relmse = halves(4, r.total);
+    for (int t = 0; t < 4; ++t) r.term_halves_relmse[t] = halves(t, r.terms[t]);
   }
   return r;
 }
@@ -185,6 +182,10 @@ void write_reference(const std::string& dir, const Scene& scene, const Reference
   j["spp"] = r.spp;
   j["seed"] = opt.seed;
   j["max_depth"] = opt.max_depth;
+  j["command"] = "rastergi reference " + scene.source + " --spp " + std::to_string(opt.spp) +
+                 " --seed " + std::to_string(opt.seed) + " --max-depth " +
+                 std::to_string(opt.max_depth) + " --width " + std::to_string(r.total.width) +
+                 " --height " + std::to_string(r.total.height) + " -o " + dir;
   j["cancelled"] = r.cancelled;
   j["seconds"] = r.seconds;
   j["samples_per_second"] = r.samples_per_second;
@@ -192,7 +193,7 @@ void write_reference(const std::string& dir, const Scene& scene, const Reference
   j["noise"]["mean_relmse_total"] = r.mean_relmse();
   for (int t = 0; t < 4; ++t) {
     j["noise"]["halves_relmse"][kTermNames[t]] = r.term_halves_relmse[t];
-    j["noise"]["mean_relmse"][kTermNames[t]] = r.term_halves_relmse[t] / 4.0;
+    j["noise"]["mean_relmse"][kTermNames[t]] = r.term_halves_relmse[t] * r.halves_to_mean;
   }
   std::ofstream f(dir + "/reference.json");
   f << j.dump(2) << "\n";

@@ -33,10 +33,12 @@ struct ReferenceResult {
   double seconds = 0.0;
   double samples_per_second = 0.0;  // camera paths per second
   // Noise: relMSE between the two independent halves' totals (and terms), and the
-  // implied relMSE of the mean itself (a quarter of it for equal halves).
+  // implied relMSE of the mean itself: E[(A-B)^2] = Var(mean) (na+nb)^2 / (na nb),
+  // a quarter of the halves' figure when they hold equal sample counts.
   double halves_relmse = 0.0;
   std::array<double, 4> term_halves_relmse{};
-  double mean_relmse() const { return halves_relmse / 4.0; }
+  double halves_to_mean = 0.25;  // na nb / (na+nb)^2
+  double mean_relmse() const { return halves_relmse * halves_to_mean; }
 };
 
 ReferenceResult render_reference(const ClContext& cl, const Scene& scene,

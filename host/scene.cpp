@@ -26,10 +26,11 @@ bool Scene::has_specular() const {
 }
 
 std::size_t Scene::num_emissive_triangles() const {
-  return static_cast<std::size_t>(std::count_if(tri_material.begin(), tri_material.end(), [&](int m) {
-    const float* e = materials[m].emission;
-    return e[0] > 0.0f || e[1] > 0.0f || e[2] > 0.0f;
-  }));
+  return static_cast<std::size_t>(
+      std::count_if(tri_material.begin(), tri_material.end(), [&](int m) {
+        const float* e = materials[m].emission;
+        return e[0] > 0.0f || e[1] > 0.0f || e[2] > 0.0f;
+      }));
 }
 
 RgCamera make_camera(const CameraDesc& c, int width, int height) {

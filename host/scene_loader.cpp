@@ -84,20 +84,20 @@ struct JsonCtx {
     return d;
   }
   glm::vec3 vec3(const json& v, const std::string& field) const {
-    if (!v.is_array() || v.size() != 3) fail(field, "must be an array of 3 numbers, got " + v.dump());
+    if (!v.is_array() || v.size() != 3)
+      fail(field, "must be an array of 3 numbers, got " + v.dump());
     glm::vec3 out;
     for (int i = 0; i < 3; ++i)
       out[i] = static_cast<float>(number(v[i], field + "[" + std::to_string(i) + "]"));
     return out;
   }
   long integer(const json& v, const std::string& field, long lo, long hi) const {
-    if (!v.is_number_integer())
-      fail(field, "must be an integer, got " + v.dump());
+    if (!v.is_number_integer()) fail(field, "must be an integer, got " + v.dump());
     // Read as double first so that 1e30 in JSON does not wrap around silently.
     double d = v.get<double>();
     if (d < static_cast<double>(lo) || d > static_cast<double>(hi))
-      fail(field, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
-                      v.dump());
+      fail(field,
+           "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + v.dump());
     return v.get<long>();
   }
 };
@@ -158,8 +158,12 @@ void parse_json(const std::string& text, const std::string& file, Scene& scene,
 
 // --- materials ---------------------------------------------------------------------
 
-glm::vec3 rgb(const tinyobj::real_t* v) { return {v[0], v[1], v[2]}; }
-float max3(glm::vec3 v) { return std::max(v.x, std::max(v.y, v.z)); }
+glm::vec3 rgb(const tinyobj::real_t* v) {
+  return {v[0], v[1], v[2]};
+}
+float max3(glm::vec3 v) {
+  return std::max(v.x, std::max(v.y, v.z));
+}
 
 RgMaterial convert_material(const tinyobj::material_t& m, const std::string& mtl_file,
                             std::vector<std::string>& warnings) {
@@ -291,9 +295,9 @@ Scene load_scene_from(const SceneFiles& files, const std::string& json_path) {
                              " zero-area triangle(s) skipped");
   if (scene.triangles.empty()) error_at(obj_path, 0, "no triangles");
   if (scene.num_emissive_triangles() == 0)
-    error_at(json_path, 0,
-             "scene has no emitter: no face uses a material with emission Ke > 0 (" + obj_path +
-                 ")");
+    error_at(
+        json_path, 0,
+        "scene has no emitter: no face uses a material with emission Ke > 0 (" + obj_path + ")");
   return scene;
 }
 

@@ -71,7 +71,8 @@ Queries run(const ClContext& cl, const Scene& scene, const std::vector<RgRay>& r
   set_args(any, cs.tris, cs.nodes, shadow_buf, occ, n);
   set_args(brute, scene_tris, nt, ray_buf, brute_hits, n);
   for (cl_kernel k : {closest.get(), any.get(), brute.get()})
-    CL_CHECK(clEnqueueNDRangeKernel(cl.queue(), k, 1, nullptr, &global, nullptr, 0, nullptr, nullptr));
+    CL_CHECK(
+        clEnqueueNDRangeKernel(cl.queue(), k, 1, nullptr, &global, nullptr, 0, nullptr, nullptr));
   Queries out;
   out.bvh_hits.resize(n);
   out.brute_hits.resize(n);
@@ -82,7 +83,9 @@ Queries run(const ClContext& cl, const Scene& scene, const std::vector<RgRay>& r
   return out;
 }
 
-bool tie(float a, float b) { return std::fabs(a - b) <= kTieTolerance * std::max(std::fabs(a), std::fabs(b)); }
+bool tie(float a, float b) {
+  return std::fabs(a - b) <= kTieTolerance * std::max(std::fabs(a), std::fabs(b));
+}
 
 void check_scene(const Scene& scene, const char* label) {
   ClContext cl;
@@ -101,8 +104,7 @@ void check_scene(const Scene& scene, const char* label) {
     const bool brute_occ = b.triangle >= 0 && b.t < tmax;
     occluded += brute_occ;
     // The only allowed difference: the nearest blocker lies at tmax itself.
-    if ((q.occluded[i] != 0) != brute_occ && !(b.triangle >= 0 && tie(b.t, tmax)) &&
-        any_bad++ < 5)
+    if ((q.occluded[i] != 0) != brute_occ && !(b.triangle >= 0 && tie(b.t, tmax)) && any_bad++ < 5)
       ADD_FAILURE() << label << " shadow ray " << i << ": bvh " << q.occluded[i] << ", brute "
                     << brute_occ << " (t " << b.t << ", tmax " << tmax << ")";
   }
@@ -141,7 +143,9 @@ double mt_double(const RgRay& r, const RgTriangle& t, double* edge) {
   return tt;
 }
 
-TEST(Bvh, CornellBoxMatchesBruteForce) { check_scene(load_scene(test::source_path("scenes/cornell-box")), "cornell-box"); }
+TEST(Bvh, CornellBoxMatchesBruteForce) {
+  check_scene(load_scene(test::source_path("scenes/cornell-box")), "cornell-box");
+}
 
 TEST(Bvh, CornellCausticsMatchesBruteForce) {
   check_scene(load_scene(test::source_path("scenes/cornell-caustics")), "cornell-caustics");

@@ -3,11 +3,11 @@
 // good run of each subcommand.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sys/wait.h>
 
 namespace {
 
@@ -18,8 +18,9 @@ struct Result {
   std::string out;
 };
 
-Result run(const std::string& args) {
-  std::string cmd = std::string(RASTERGI_BIN) + " -q " + args + " 2>&1";
+// `env` goes before the binary, e.g. "OCL_ICD_VENDORS=/nonexistent".
+Result run(const std::string& args, const std::string& env = "") {
+  std::string cmd = env + " " + std::string(RASTERGI_BIN) + " -q " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf;
@@ -45,7 +46,8 @@ class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("rastergi_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("rastergi_cli_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     write("s.obj", kGoodObj);
@@ -62,7 +64,8 @@ class Cli : public ::testing::Test {
     Result r = run("reference " + path("scene.json") + " -o " + path("out") + " " + extra);
     EXPECT_NE(r.code, 0) << r.out;
     EXPECT_LT(r.code, 128) << "crashed: " << r.out;
-    for (const std::string& n : needles) EXPECT_NE(r.out.find(n), std::string::npos) << "missing '" << n << "' in: " << r.out;
+    for (const std::string& n : needles)
+      EXPECT_NE(r.out.find(n), std::string::npos) << "missing '" << n << "' in: " << r.out;
     EXPECT_FALSE(fs::exists(dir_ / "out" / "total.exr")) << "output left behind";
   }
   fs::path dir_;
@@ -87,7 +90,7 @@ TEST_F(Cli, DefaultRenderSaysItIsThePathTracer) {
   EXPECT_TRUE(fs::exists(dir_ / "out" / "total.png"));
 }
 
-TEST_F(Cli, MissingSceneFile) { 
+TEST_F(Cli, MissingSceneFile) {
   Result r = run("reference " + path("nope.json") + " -o " + path("out"));
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("nope.json: no such file"), std::string::npos) << r.out;
@@ -105,17 +108,20 @@ TEST_F(Cli, MissingMtl) {
 }
 
 TEST_F(Cli, MalformedObjLine) {
-  write("s.obj", std::string(kGoodObj).replace(std::string(kGoodObj).find("v 1 0 -1"), 8, "v 1 x -1"));
+  write("s.obj",
+        std::string(kGoodObj).replace(std::string(kGoodObj).find("v 1 0 -1"), 8, "v 1 x -1"));
   expect_error({"s.obj:4:", "'x'", "not a number"});
 }
 
 TEST_F(Cli, NanVertex) {
-  write("s.obj", std::string(kGoodObj).replace(std::string(kGoodObj).find("v 1 0 1"), 7, "v 1 nan 1"));
+  write("s.obj",
+        std::string(kGoodObj).replace(std::string(kGoodObj).find("v 1 0 1"), 7, "v 1 nan 1"));
   expect_error({"s.obj:5:", "not a finite number"});
 }
 
 TEST_F(Cli, InfVertex) {
-  write("s.obj", std::string(kGoodObj).replace(std::string(kGoodObj).find("v 1 0 1"), 7, "v 1 0 -inf"));
+  write("s.obj",
+        std::string(kGoodObj).replace(std::string(kGoodObj).find("v 1 0 1"), 7, "v 1 0 -inf"));
   expect_error({"s.obj:5:", "not a finite number"});
 }
 
@@ -150,7 +156,8 @@ TEST_F(Cli, BadJsonField) {
 }
 
 TEST_F(Cli, UnknownJsonField) {
-  write("scene.json", std::string(kGoodJson).replace(std::string(kGoodJson).find("\"render\""), 8, "\"rendr\""));
+  write("scene.json",
+        std::string(kGoodJson).replace(std::string(kGoodJson).find("\"render\""), 8, "\"rendr\""));
   expect_error({"scene.json", "rendr", "unknown field"});
 }
 
@@ -162,19 +169,57 @@ TEST_F(Cli, MalformedJson) {
 TEST_F(Cli, AbsurdSettingsAreRefused) {
   expect_error({"--spp"}, "--spp 0");
   expect_error({"--width"}, "--width 100000");
-  write("scene.json", std::string(kGoodJson).replace(std::string(kGoodJson).find("[16, 16]"), 8, "[0, 16]"));
+  write("scene.json",
+        std::string(kGoodJson).replace(std::string(kGoodJson).find("[16, 16]"), 8, "[0, 16]"));
   expect_error({"scene.json", "resolution[0]"});
 }
 
 TEST_F(Cli, CompareRefusesMismatchedImages) {
   ASSERT_EQ(run("reference " + path("scene.json") + " -o " + path("a")).code, 0);
-  ASSERT_EQ(run("reference " + path("scene.json") + " -o " + path("b") + " --width 8 --height 8").code, 0);
+  ASSERT_EQ(
+      run("reference " + path("scene.json") + " -o " + path("b") + " --width 8 --height 8").code,
+      0);
   Result r = run("compare " + path("a/total.exr") + " " + path("b/total.exr"));
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("16x16"), std::string::npos) << r.out;
   Result m = run("compare " + path("a/total.exr") + " " + path("missing.exr"));
   EXPECT_EQ(m.code, 1) << m.out;
   EXPECT_NE(m.out.find("missing.exr"), std::string::npos) << m.out;
+}
+
+TEST_F(Cli, MissingOpenClDriverSaysWhatToInstall) {
+  fs::create_directories(dir_ / "no-icds");
+  Result r = run("reference " + path("scene.json") + " -o " + path("out"),
+                 "OCL_ICD_VENDORS=" + path("no-icds"));
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("no OpenCL platform found: install pocl-opencl-icd"), std::string::npos)
+      << r.out;
+}
+
+TEST_F(Cli, MissingVulkanDriverSaysWhatToInstall) {
+  Result r = run("devices", "VK_ICD_FILENAMES=" + path("none.json"));
+  EXPECT_NE(r.out.find("no Vulkan device found: install mesa-vulkan-drivers"), std::string::npos)
+      << r.out;
+}
+
+// Ctrl-C: the render stops after the launch in flight, writes what it has, marks it
+// cancelled and exits 130.
+TEST_F(Cli, InterruptWritesPartialResult) {
+  const std::string cmd = "timeout --preserve-status -s INT 4 " + std::string(RASTERGI_BIN) +
+                          " -q reference " + path("scene.json") + " -o " + path("out") +
+                          " --spp 10000000 --width 64 --height 64 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  int status = pclose(p);
+  ASSERT_TRUE(WIFEXITED(status)) << out;
+  EXPECT_EQ(WEXITSTATUS(status), 130) << out;
+  EXPECT_NE(out.find("cancelled"), std::string::npos) << out;
+  std::ifstream meta(dir_ / "out" / "reference.json");
+  std::string text((std::istreambuf_iterator<char>(meta)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"cancelled\": true"), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "total.exr"));
 }
 
 }  // namespace

@@ -42,7 +42,8 @@ void expect_terms_sum_to_total(const ReferenceResult& r) {
 }
 
 void expect_finite(const ReferenceResult& r) {
-  for (const Image* img : {&r.total, &r.variance, &r.terms[0], &r.terms[1], &r.terms[2], &r.terms[3]})
+  for (const Image* img :
+       {&r.total, &r.variance, &r.terms[0], &r.terms[1], &r.terms[2], &r.terms[3]})
     for (float v : img->rgb) ASSERT_TRUE(std::isfinite(v));
 }
 
@@ -129,7 +130,8 @@ TEST(ClDevice, SharedStructLayoutsMatchTheDevice) {
   ClMem out = cl.buffer(8 * sizeof(int), CL_MEM_WRITE_ONLY);
   set_args(k, out);
   const std::size_t one = 1;
-  CL_CHECK(clEnqueueNDRangeKernel(cl.queue(), k.get(), 1, nullptr, &one, nullptr, 0, nullptr, nullptr));
+  CL_CHECK(
+      clEnqueueNDRangeKernel(cl.queue(), k.get(), 1, nullptr, &one, nullptr, 0, nullptr, nullptr));
   int s[8];
   cl.read(out, s, sizeof s);
   EXPECT_EQ(s[0], int(sizeof(RgTriangle)));

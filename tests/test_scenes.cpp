@@ -8,11 +8,15 @@ namespace rg::test {
 namespace {
 
 using V = std::array<double, 3>;
-V sub(V a, V b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+V sub(V a, V b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
 V cross(V a, V b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
-double dot(V a, V b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+double dot(V a, V b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 
 }  // namespace
 
@@ -39,7 +43,8 @@ MemoryFiles furnace_scene(const std::string& inner, int res, int spp) {
     }
   if (!inner.empty()) {
     obj << "usemtl " << inner << "\n";
-    const V oc[6] = {{0.3, 0, 0}, {-0.3, 0, 0}, {0, 0.3, 0}, {0, -0.3, 0}, {0, 0, 0.3}, {0, 0, -0.3}};
+    const V oc[6] = {{0.3, 0, 0},  {-0.3, 0, 0}, {0, 0.3, 0},
+                     {0, -0.3, 0}, {0, 0, 0.3},  {0, 0, -0.3}};
     const int faces[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
                              {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
     for (const V& p : oc) obj << "v " << p[0] << " " << p[1] << " " << p[2] << "\n";
@@ -64,6 +69,8 @@ MemoryFiles furnace_scene(const std::string& inner, int res, int spp) {
   return m;
 }
 
-std::string source_path(const std::string& rel) { return std::string(RASTERGI_SOURCE_DIR) + "/" + rel; }
+std::string source_path(const std::string& rel) {
+  return std::string(RASTERGI_SOURCE_DIR) + "/" + rel;
+}
 
 }  // namespace rg::test
