@@ -31,6 +31,8 @@ struct Scene {
   std::string source;  // the scene JSON's path, or "<embedded>/..." for the default
   std::vector<RgTriangle> triangles;
   std::vector<int> tri_material;  // index into materials, per triangle
+  std::vector<int> tri_object;    // index into object_names, per triangle
+  std::vector<std::string> object_names;
   std::vector<RgMaterial> materials;
   std::vector<std::string> material_names;
   std::vector<std::string> warnings;  // printed once by the front end

@@ -261,6 +261,8 @@ Scene load_scene_from(const SceneFiles& files, const std::string& json_path) {
   std::size_t degenerate = 0;
   for (const auto& shape : reader.GetShapes()) {
     const auto& mesh = shape.mesh;
+    const int object = static_cast<int>(scene.object_names.size());
+    scene.object_names.push_back(shape.name);
     for (std::size_t f = 0; f < mesh.material_ids.size(); ++f) {
       int mid = mesh.material_ids[f];
       if (mid < 0 || static_cast<std::size_t>(mid) >= mats.size())
@@ -288,6 +290,7 @@ Scene load_scene_from(const SceneFiles& files, const std::string& json_path) {
       }
       scene.triangles.push_back(t);
       scene.tri_material.push_back(remap[mid]);
+      scene.tri_object.push_back(object);
     }
   }
   if (degenerate)

@@ -99,23 +99,27 @@ TEST(Reference, CausticsSceneTermsSumAndStayFinite) {
 }
 
 // A fresh low-resolution render against the stored 256x256 reference, box-filtered to
-// the same pixels: (x - ref)^2 over the two variances should average 1 if both are
-// unbiased estimates of the same image. A bias anywhere (a wrong term, a lost path)
-// drives it far above 1 at these sample counts.
+// the same pixels: the squared differences over the two images' variances should come
+// to 1 if both are unbiased estimates of the same image. A bias anywhere (a wrong term,
+// a lost path) drives it far above 1 at these sample counts.
 TEST(Reference, LowResolutionAgreesWithStoredReferenceWithinNoise) {
   const std::string dir = test::source_path("scenes/cornell-box/reference");
   Image ref = downsample(read_image(dir + "/total.exr"), 4);
   Image ref_var = downsample(read_image(dir + "/variance.exr"), 4);
   for (float& v : ref_var.rgb) v /= 16.0f;  // variance of a mean of 16 independent pixels
   ReferenceResult r = trace(load_scene(test::source_path("scenes/cornell-box")), 256, 77, 64);
-  double chi = 0.0;
+  // Ratio of sums, each weighted like relMSE: the per-pixel variance from 256 samples
+  // is too noisy to divide by pixel by pixel (E[1/v] > 1/E[v] would inflate it).
+  double err = 0.0, noise = 0.0;
   for (std::size_t i = 0; i < r.total.rgb.size(); ++i) {
-    double d = static_cast<double>(r.total.rgb[i]) - ref.rgb[i];
-    chi += d * d / (static_cast<double>(r.variance.rgb[i]) + ref_var.rgb[i] + 1e-12);
+    const double d = static_cast<double>(r.total.rgb[i]) - ref.rgb[i];
+    const double w = 1.0 / (static_cast<double>(ref.rgb[i]) * ref.rgb[i] + 0.01);
+    err += d * d * w;
+    noise += (static_cast<double>(r.variance.rgb[i]) + ref_var.rgb[i]) * w;
   }
-  chi /= static_cast<double>(r.total.rgb.size());
-  EXPECT_GT(chi, 0.7);
-  EXPECT_LT(chi, 1.4);
+  const double chi = err / noise;
+  EXPECT_GT(chi, 0.8);
+  EXPECT_LT(chi, 1.25);
   std::printf("mean normalised squared difference: %.3f (expected 1)\n", chi);
   for (int t = 0; t < 4; ++t) {
     Image rt = downsample(read_image(dir + "/" + kTermNames[t] + ".exr"), 4);

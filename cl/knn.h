@@ -1,0 +1,98 @@
+/* k-nearest-neighbour search in the pointerless kd-tree (host/kd_tree.h): a bounded
+ * max-heap in private memory, a maximum radius, and a normal test that rejects photons
+ * on surfaces facing another way, so corners and thin walls do not leak. */
+#ifndef RASTERGI_KNN_H
+#define RASTERGI_KNN_H
+
+#include "photon_types.h"
+
+#define RG_KD_STACK 64
+#define RG_NORMAL_COS 0.9f /* photons whose normal is within ~25 degrees count */
+
+typedef struct {
+  float d2[RG_KNN_MAX];
+  int idx[RG_KNN_MAX];
+  int n;
+} KnnHeap;
+
+inline void heap_push(KnnHeap* h, int k, float d2, int idx) {
+  if (h->n < k) { /* sift up */
+    int i = h->n++;
+    while (i > 0) {
+      int parent = (i - 1) / 2;
+      if (h->d2[parent] >= d2) break;
+      h->d2[i] = h->d2[parent];
+      h->idx[i] = h->idx[parent];
+      i = parent;
+    }
+    h->d2[i] = d2;
+    h->idx[i] = idx;
+    return;
+  }
+  /* Full: replace the farthest (the root) and sift down. */
+  int i = 0;
+  for (;;) {
+    int c = 2 * i + 1;
+    if (c >= k) break;
+    if (c + 1 < k && h->d2[c + 1] > h->d2[c]) ++c;
+    if (h->d2[c] <= d2) break;
+    h->d2[i] = h->d2[c];
+    h->idx[i] = h->idx[c];
+    i = c;
+  }
+  h->d2[i] = d2;
+  h->idx[i] = idx;
+}
+
+/* Fills h with the (up to) k nearest photons within max_r2 whose normal agrees with n.
+ * Returns the squared search radius that bounds them: the k-th distance when k were
+ * found, else max_r2. */
+inline float knn_search(__global const RgPhoton* ph, uint num, float3 q, float3 n, int k,
+                        float max_r2, KnnHeap* h) {
+  int lo_s[RG_KD_STACK], hi_s[RG_KD_STACK];
+  float pd_s[RG_KD_STACK];
+  int sp = 0;
+  h->n = 0;
+  float r2 = max_r2;
+  lo_s[0] = 0;
+  hi_s[0] = (int)num;
+  pd_s[0] = 0.0f;
+  sp = 1;
+  while (sp > 0) {
+    --sp;
+    int lo = lo_s[sp], hi = hi_s[sp];
+    if (pd_s[sp] >= r2) continue; /* the splitting plane is farther than the k-th */
+    while (lo < hi) {
+      int mid = lo + (hi - lo) / 2;
+      __global const RgPhoton* p = ph + mid;
+      float3 pos = vload3(0, p->pos);
+      float3 d = pos - q;
+      float d2 = dot(d, d);
+      if (d2 < r2 && dot(vload3(0, p->normal), n) >= RG_NORMAL_COS) {
+        heap_push(h, k, d2, mid);
+        if (h->n == k) r2 = h->d2[0];
+      }
+      int axis = p->axis;
+      if (axis > 2) break;
+      float delta = (axis == 0 ? q.x : (axis == 1 ? q.y : q.z)) - p->pos[axis];
+      int nlo, nhi, flo, fhi;
+      if (delta < 0.0f) {
+        nlo = lo, nhi = mid, flo = mid + 1, fhi = hi;
+      } else {
+        nlo = mid + 1, nhi = hi, flo = lo, fhi = mid;
+      }
+      float pd = delta * delta;
+      if (pd < r2 && flo < fhi && sp < RG_KD_STACK) {
+        lo_s[sp] = flo;
+        hi_s[sp] = fhi;
+        pd_s[sp] = pd;
+        ++sp;
+      }
+      lo = nlo;
+      hi = nhi;
+    }
+  }
+  return h->n == k ? r2 : max_r2;
+}
+
+#endif

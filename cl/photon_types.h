@@ -1,0 +1,85 @@
+/* Photon-stage structs shared by the host and the OpenCL kernels (see shared_types.h
+ * for the conventions): photons, the per-light photon allotment, the specular
+ * objects' bounding spheres the caustic photons aim at, and query points. */
+#ifndef RASTERGI_PHOTON_TYPES_H
+#define RASTERGI_PHOTON_TYPES_H
+
+#include "shared_types.h"
+
+/* What the vertex before a stored photon's hit was. */
+#define RG_PREV_LIGHT 0
+#define RG_PREV_SPECULAR 1
+#define RG_PREV_DIFFUSE 2
+
+/* Stores per photon path at most this many times (the key below packs the bounce). */
+#define RG_PHOTON_MAX_STORES 16
+
+/* One stored photon. `dir` points back toward where it came from (unit); `normal` is
+ * the surface's geometric normal on the side it arrived from. */
+typedef struct RgPhoton {
+  float pos[3];
+  rg_u32 key; /* photon index * RG_PHOTON_MAX_STORES + store number: a total order */
+  float power[3];
+  rg_i32 prev; /* RG_PREV_* */
+  float dir[3];
+  rg_i32 axis; /* kd-tree split axis (0-2), or 3 for a leaf; set by the tree build */
+  float normal[3];
+  rg_i32 caustic_path; /* 1 if the path had no diffuse vertex before this store */
+} RgPhoton;
+
+/* Photons [first, first + count) of a pass leave light `triangle`, each with `power`. */
+typedef struct RgPhotonLight {
+  rg_i32 triangle; /* BVH order */
+  rg_u32 first;
+  rg_u32 count;
+  float area;
+  float power[4]; /* RGB power of one photon; w unused */
+} RgPhotonLight;
+
+/* A mirror or glass object's bounding sphere: caustic photons aim at these. */
+typedef struct RgSphere {
+  float centre[3];
+  float radius;
+} RgSphere;
+
+typedef struct RgPhotonParams {
+  rg_u32 seed;
+  rg_u32 num_photons;
+  rg_u32 capacity; /* photons the output buffer holds */
+  rg_u32 max_depth;
+  float ray_epsilon;
+  rg_i32 num_lights;
+  rg_i32 num_spheres; /* 0: the global pass; > 0: the caustic pass, aimed at them */
+  rg_u32 pass;        /* decorrelates the two passes' sequences */
+} RgPhotonParams;
+
+/* A point where a density estimate is wanted. */
+typedef struct RgQuery {
+  float pos[3];
+  float pad0;
+  float normal[3];
+  float pad1;
+} RgQuery;
+
+typedef struct RgDensityParams {
+  rg_u32 num_queries;
+  rg_u32 num_photons;
+  rg_u32 k;         /* neighbours, at most RG_KNN_MAX */
+  rg_i32 cone;      /* 1: cone filter (caustics), 0: box */
+  float max_radius; /* search radius cap */
+  float cone_k;     /* cone filter constant (Jensen's k >= 1) */
+  float pad0, pad1;
+} RgDensityParams;
+
+#define RG_KNN_MAX 128
+
+#ifndef __OPENCL_C_VERSION__
+static_assert(sizeof(RgPhoton) == 64);
+static_assert(sizeof(RgPhotonLight) == 32);
+static_assert(sizeof(RgSphere) == 16);
+static_assert(sizeof(RgPhotonParams) == 32);
+static_assert(sizeof(RgQuery) == 32);
+static_assert(sizeof(RgDensityParams) == 32);
+#endif
+
+#endif /* RASTERGI_PHOTON_TYPES_H */

@@ -1,0 +1,19 @@
+// A pointerless, balanced kd-tree over photons (Jensen's photon map layout, built by
+// recursive median splits): the photons are reordered so that the median of every
+// range is its node, with its split axis stored in the photon. O(n log n).
+// cl/knn.h traverses it; kd_tree_test.cpp checks it against brute force.
+#pragma once
+
+#include <vector>
+
+#include "cl/photon_types.h"
+
+namespace rg {
+
+// Reorders `photons` into tree order and sets each one's `axis`.
+void build_kd_tree(std::vector<RgPhoton>& photons);
+
+// Depth of the tree over n photons (what the kernels' traversal stack must hold).
+int kd_tree_depth(std::size_t n);
+
+}  // namespace rg

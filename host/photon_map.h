@@ -1,0 +1,46 @@
+// The photon stage's first half (cl/photon_trace.cl): emission in proportion to power,
+// tracing into a global and a caustic photon map, a deterministic order, and the
+// kd-trees the density kernels search.
+#pragma once
+
+#include <vector>
+
+#include "cl/photon_types.h"
+#include "cl_context.h"
+#include "cl_scene.h"
+#include "scene.h"
+
+namespace rg {
+
+struct PhotonSettings {
+  unsigned global_photons = 1000000;
+  unsigned caustic_photons = 1000000;  // 0: no caustic map; ignored without mirror/glass
+  unsigned seed = 1;
+  unsigned max_depth = 64;  // bounces per photon path, specular ones included
+};
+
+struct PhotonPassStats {
+  unsigned emitted = 0;      // photons launched
+  std::size_t stored = 0;    // photons in the map
+  double trace_seconds = 0;  // kernel time (OpenCL profiling), all tries
+  double sort_seconds = 0, tree_seconds = 0;
+  int tries = 0;  // > 1 when the store buffer had to grow
+};
+
+struct PhotonMaps {
+  std::vector<RgPhoton> global;   // kd-tree order
+  std::vector<RgPhoton> caustic;  // kd-tree order; empty without mirror/glass
+  bool has_caustic_map = false;
+  std::vector<RgSphere> specular_spheres;
+  double emitted_power[3] = {0, 0, 0};  // sum over the global pass's photons, in double
+  double light_power[3] = {0, 0, 0};    // the lights' total power, Le * area * pi
+  PhotonPassStats global_stats, caustic_stats;
+};
+
+// Bounding spheres of the scene's mirror/glass objects (one per OBJ object).
+std::vector<RgSphere> specular_bounding_spheres(const Scene& scene);
+
+PhotonMaps trace_photon_maps(const ClContext& cl, const ClScene& cs, const Scene& scene,
+                             const PhotonSettings& settings);
+
+}  // namespace rg

@@ -1,0 +1,261 @@
+// Photon stage: kd-tree kNN against brute force, power conservation end to end, the
+// furnace box's irradiance, determinism, and a caustic map only where one is needed.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <thread>
+
+#include "cl_context.h"
+#include "cl_scene.h"
+#include "irradiance_lattice.h"
+#include "kd_tree.h"
+#include "photon_density.h"
+#include "photon_map.h"
+#include "test_scenes.h"
+
+namespace rg {
+namespace {
+
+// 1M photons on the six faces of a unit cube and one slanted plane through it, with
+// their faces' normals: the normal test has to reject the neighbours across an edge.
+std::vector<RgPhoton> synthetic_photons(std::size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<RgPhoton> p(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    RgPhoton& ph = p[i];
+    ph = {};
+    int face = static_cast<int>(u(rng) * 7.0f) % 7;
+    float a = u(rng), b = u(rng);
+    glm::vec3 pos, nrm;
+    if (face < 6) {
+      int axis = face / 2;
+      pos[axis] = face % 2 ? 1.0f : 0.0f;
+      pos[(axis + 1) % 3] = a;
+      pos[(axis + 2) % 3] = b;
+      nrm = glm::vec3(0.0f);
+      nrm[axis] = face % 2 ? -1.0f : 1.0f;
+    } else {
+      pos = glm::vec3(a, b, 0.5f * a + 0.25f);
+      nrm = glm::normalize(glm::vec3(-0.5f, 0.0f, 1.0f));
+    }
+    for (int k = 0; k < 3; ++k) {
+      ph.pos[k] = pos[k];
+      ph.normal[k] = nrm[k];
+      ph.power[k] = 1.0f;
+    }
+    ph.key = static_cast<rg_u32>(i);
+  }
+  return p;
+}
+
+TEST(Knn, NeighbourSetsEqualBruteForceOverAMillionPhotons) {
+  constexpr std::size_t kPhotons = 1000000, kQueries = 10000;
+  constexpr unsigned kK = 50;
+  constexpr float kRadius = 0.012f;  // about 55 photons a disc here: the cap matters too
+  std::vector<RgPhoton> photons = synthetic_photons(kPhotons, 1);
+  build_kd_tree(photons);
+  // Queries at photon positions (so on the surfaces), jittered off them a little.
+  std::mt19937 rng(2);
+  std::uniform_int_distribution<std::size_t> pick(0, kPhotons - 1);
+  std::uniform_real_distribution<float> jit(-0.003f, 0.003f);
+  std::vector<RgQuery> q(kQueries);
+  for (RgQuery& x : q) {
+    const RgPhoton& p = photons[pick(rng)];
+    x = {};
+    for (int k = 0; k < 3; ++k) {
+      x.pos[k] = p.pos[k] + jit(rng);
+      x.normal[k] = p.normal[k];
+    }
+  }
+  ClContext cl;
+  PhotonDensity dens(cl, photons);
+  DensitySettings s;
+  s.k = kK;
+  s.max_radius = kRadius;
+  std::vector<int> got = dens.neighbours(q, s);
+
+  // Brute force on two threads: every photon within the radius that passes the normal
+  // test, sorted by distance, the first k.
+  std::vector<std::vector<std::pair<float, int>>> want(kQueries);
+  auto work = [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const glm::vec3 qp(q[i].pos[0], q[i].pos[1], q[i].pos[2]);
+      const glm::vec3 qn(q[i].normal[0], q[i].normal[1], q[i].normal[2]);
+      auto& w = want[i];
+      for (std::size_t j = 0; j < kPhotons; ++j) {
+        const RgPhoton& p = photons[j];
+        const float dx = p.pos[0] - qp.x, dy = p.pos[1] - qp.y, dz = p.pos[2] - qp.z;
+        const float d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 < kRadius * kRadius &&
+            p.normal[0] * qn.x + p.normal[1] * qn.y + p.normal[2] * qn.z >= 0.9f)
+          w.push_back({d2, static_cast<int>(j)});
+      }
+      std::sort(w.begin(), w.end());
+    }
+  };
+  std::thread t(work, 0, kQueries / 2);
+  work(kQueries / 2, kQueries);
+  t.join();
+
+  int mismatched = 0, full = 0;
+  for (std::size_t i = 0; i < kQueries; ++i) {
+    const auto& w = want[i];
+    const std::size_t n = std::min<std::size_t>(kK, w.size());
+    full += w.size() >= kK;
+    std::vector<int> g;
+    for (unsigned j = 0; j < kK; ++j)
+      if (got[i * kK + j] >= 0) g.push_back(got[i * kK + j]);
+    bool ok = g.size() == n;
+    if (ok) {
+      // Equal sets, except that photons tied with the k-th distance may swap.
+      const float kth = n ? w[n - 1].first : 0.0f;
+      std::vector<int> ws;
+      for (std::size_t j = 0; j < n; ++j) ws.push_back(w[j].second);
+      std::sort(ws.begin(), ws.end());
+      for (int idx : g)
+        if (!std::binary_search(ws.begin(), ws.end(), idx)) {
+          const RgPhoton& p = photons[idx];
+          const float dx = p.pos[0] - q[i].pos[0], dy = p.pos[1] - q[i].pos[1],
+                      dz = p.pos[2] - q[i].pos[2];
+          ok = ok && std::fabs(dx * dx + dy * dy + dz * dz - kth) <= 1e-6f * kth;
+        }
+    }
+    if (!ok && mismatched++ < 5)
+      ADD_FAILURE() << "query " << i << ": kernel found " << g.size() << ", brute force " << n;
+  }
+  EXPECT_EQ(mismatched, 0);
+  // Both regimes must occur: k found inside the radius, and the radius cap biting.
+  EXPECT_GT(full, static_cast<int>(kQueries / 4));
+  EXPECT_LT(full, static_cast<int>(kQueries));
+}
+
+Scene furnace_box(const std::string& mtl) {
+  test::MemoryFiles f = test::furnace_scene("", 16, 1);
+  f.files["f/f.mtl"] = mtl;
+  return load_scene_from(f, "f/scene.json");
+}
+
+double sum_power(const std::vector<RgPhoton>& v, int c) {
+  double s = 0.0;
+  for (const RgPhoton& p : v) s += p.power[c];
+  return s;
+}
+
+// Black walls (albedo 0) that emit: each photon is stored exactly once, at its first
+// hit, so the stored powers must add up to the lights' total power.
+TEST(Photons, StoredPowerEqualsLightPowerInABlackBox) {
+  Scene s = furnace_box("newmtl wall\nKd 0 0 0\nKe 0.5 0.25 1\n");
+  ClContext cl;
+  ClScene cs(cl, s);
+  PhotonSettings ps;
+  ps.global_photons = 200000;
+  PhotonMaps m = trace_photon_maps(cl, cs, s, ps);
+  EXPECT_EQ(m.global.size(), ps.global_photons);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(m.emitted_power[c] / m.light_power[c], 1.0, 1e-6) << c;
+    EXPECT_NEAR(sum_power(m.global, c) / m.light_power[c], 1.0, 1e-5) << c;
+  }
+  EXPECT_FALSE(m.has_caustic_map);
+}
+
+// Radiance 1 everywhere in the furnace, so the irradiance is pi at every point. Each
+// estimate from k equal-power photons has Poisson noise 1/sqrt(k) (10% at k = 100), so
+// per-sample values are checked for that spread, and their mean over the walls'
+// interiors (thousands of independent samples) for bias. Samples within the search
+// radius of an edge are left out: there the disc is cut by the edge (the photon map's
+// boundary bias), which this estimator does not correct yet.
+TEST(Photons, FurnaceIrradianceIsPiWithPoissonNoise) {
+  Scene s = furnace_box("newmtl wall\nKd 0.5 0.5 0.5\nKe 0.5 0.5 0.5\n");
+  ClContext cl;
+  ClScene cs(cl, s);
+  PhotonSettings ps;
+  ps.global_photons = 1000000;
+  PhotonMaps m = trace_photon_maps(cl, cs, s, ps);
+  PhotonDensity dens(cl, m.global);
+  DensitySettings d;
+  d.k = 100;
+  d.max_radius = 0.5f;
+  LatticeSettings ls;
+  ls.spacing = 0.05f;
+  IrradianceLattice L = precompute_irradiance(s, dens, m.global.size(), d, ls);
+  double sum = 0.0, sum2 = 0.0;
+  std::size_t n = 0;
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+    const RgTriangle& tr = s.triangles[t];
+    const glm::vec3 v0(tr.v0[0], tr.v0[1], tr.v0[2]), v1(tr.v1[0], tr.v1[1], tr.v1[2]),
+        v2(tr.v2[0], tr.v2[1], tr.v2[2]);
+    const std::size_t lv = L.tri_level[t];
+    std::size_t idx = L.tri_first[t];
+    for (std::size_t i = 0; i <= lv; ++i)
+      for (std::size_t j = 0; j + i <= lv; ++j, ++idx) {
+        const float b1 = float(i) / float(lv), b2 = float(j) / float(lv);
+        const glm::vec3 p = v0 * (1 - b1 - b2) + v1 * b1 + v2 * b2;
+        // One coordinate on its wall (|p| = 1), both others 0.1 from the edges, beyond
+        // the ~0.02 kNN radius.
+        int on_wall = 0, inside = 0;
+        for (int k = 0; k < 3; ++k) {
+          on_wall += std::fabs(std::fabs(p[k]) - 1.0f) < 1e-4f;
+          inside += std::fabs(p[k]) < 0.9f;
+        }
+        const bool interior = on_wall == 1 && inside == 2;
+        if (!interior) continue;
+        const double e = L.irradiance[3 * idx] / M_PI;
+        sum += e;
+        sum2 += e * e;
+        ++n;
+      }
+  }
+  ASSERT_GT(n, 5000u);
+  const double mean = sum / double(n), sd = std::sqrt(sum2 / double(n) - mean * mean);
+  std::printf(
+      "furnace E/pi over %zu interior samples: mean %.4f, sd %.4f (Poisson 1/sqrt(k) = 0.1)\n", n,
+      mean, sd);
+  EXPECT_NEAR(mean, 1.0, 0.005);  // bias (k/(k-1) would be +1%); the mean's own noise is ~0.001
+  EXPECT_GT(sd, 0.07);            // k-NN noise as expected, not larger (a bug) or
+  EXPECT_LT(sd, 0.13);            // smaller (photons lost to a correlation)
+}
+
+TEST(Photons, SameSeedSameMapsBitForBit) {
+  Scene s = load_scene(test::source_path("scenes/cornell-caustics"));
+  ClContext cl;
+  ClScene cs(cl, s);
+  PhotonSettings ps;
+  ps.global_photons = 50000;
+  ps.caustic_photons = 50000;
+  PhotonMaps a = trace_photon_maps(cl, cs, s, ps), b = trace_photon_maps(cl, cs, s, ps);
+  ASSERT_EQ(a.global.size(), b.global.size());
+  ASSERT_EQ(a.caustic.size(), b.caustic.size());
+  EXPECT_EQ(0, std::memcmp(a.global.data(), b.global.data(), a.global.size() * sizeof(RgPhoton)));
+  EXPECT_EQ(0,
+            std::memcmp(a.caustic.data(), b.caustic.data(), a.caustic.size() * sizeof(RgPhoton)));
+  ps.seed = 2;
+  PhotonMaps c = trace_photon_maps(cl, cs, s, ps);
+  EXPECT_NE(0, std::memcmp(a.global.data(), c.global.data(),
+                           std::min(a.global.size(), c.global.size()) * sizeof(RgPhoton)));
+}
+
+TEST(Photons, CausticMapOnlyWhereTheSceneHasMirrorOrGlass) {
+  ClContext cl;
+  PhotonSettings ps;
+  ps.global_photons = 20000;
+  ps.caustic_photons = 20000;
+  Scene box = load_scene(test::source_path("scenes/cornell-box"));
+  ClScene bcs(cl, box);
+  PhotonMaps mb = trace_photon_maps(cl, bcs, box, ps);
+  EXPECT_FALSE(mb.has_caustic_map);
+  EXPECT_TRUE(mb.caustic.empty());
+  Scene caus = load_scene(test::source_path("scenes/cornell-caustics"));
+  ClScene ccs(cl, caus);
+  PhotonMaps mc = trace_photon_maps(cl, ccs, caus, ps);
+  EXPECT_TRUE(mc.has_caustic_map);
+  EXPECT_EQ(mc.specular_spheres.size(), 2u);
+  EXPECT_GT(mc.caustic.size(), 1000u);
+  for (const RgPhoton& p : mc.caustic) ASSERT_EQ(p.prev, RG_PREV_SPECULAR);
+}
+
+}  // namespace
+}  // namespace rg
