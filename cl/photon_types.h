@@ -73,6 +73,18 @@ typedef struct RgDensityParams {
 
 #define RG_KNN_MAX 128
 
+/* A camera sample's first diffuse surface, reached directly or through mirror/glass:
+ * where it is, which scene triangle (-1: none) at which barycentrics, and the weight
+ * the specular chain carries to it. */
+typedef struct RgSurfaceHit {
+  float pos[3];
+  rg_i32 triangle;
+  float normal[3]; /* geometric, on the side the ray arrived from */
+  float b1;
+  float weight[3];
+  float b2;
+} RgSurfaceHit;
+
 #ifndef __OPENCL_C_VERSION__
 static_assert(sizeof(RgPhoton) == 64);
 static_assert(sizeof(RgPhotonLight) == 32);
@@ -80,6 +92,7 @@ static_assert(sizeof(RgSphere) == 16);
 static_assert(sizeof(RgPhotonParams) == 32);
 static_assert(sizeof(RgQuery) == 32);
 static_assert(sizeof(RgDensityParams) == 32);
+static_assert(sizeof(RgSurfaceHit) == 48);
 #endif
 
 #endif /* RASTERGI_PHOTON_TYPES_H */

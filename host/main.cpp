@@ -2,14 +2,17 @@
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "cl_context.h"
 #include "error.h"
 #include "image.h"
 #include "metrics.h"
+#include "photon_stage.h"
 #include "reference.h"
 #include "scene.h"
 #include "vk_context.h"
@@ -95,6 +98,65 @@ int run_trace(const TraceArgs& a, const Common& c, bool is_render) {
   return r.cancelled ? 130 : 0;
 }
 
+struct PhotonArgs {
+  std::string scene, out;
+  rg::PhotonStageSettings stage;
+  unsigned spp = 4;
+  int width = 0, height = 0;
+  float exposure = 0.0f;
+};
+
+int run_photons(const PhotonArgs& a, const Common& c) {
+  rg::Scene scene = load(a.scene);
+  rg::ClContext cl({c.cl_device});
+  std::fprintf(stderr, "rastergi: %s: %zu triangles; OpenCL on %s\n", scene.source.c_str(),
+               scene.triangles.size(), cl.info().device_name.c_str());
+  const auto t0 = std::chrono::steady_clock::now();
+  rg::ClScene cs(cl, scene);
+  rg::PhotonStage st = rg::run_photon_stage(cl, cs, scene, a.stage);
+  const int w = a.width ? a.width : scene.settings.width;
+  const int h = a.height ? a.height : scene.settings.height;
+  rg::PhotonView v = rg::render_photon_view(cl, cs, scene, st, w, h, a.spp, a.stage.photons.seed);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  const auto& g = st.maps.global_stats;
+  const auto& k = st.maps.caustic_stats;
+  std::printf(
+      "global map:  %u photons emitted, %zu stored; trace %.3f s (%.2f M photons/s), "
+      "sort %.3f s, kd-tree %.3f s\n",
+      g.emitted, g.stored, g.trace_seconds, g.emitted / std::max(g.trace_seconds, 1e-9) / 1e6,
+      g.sort_seconds, g.tree_seconds);
+  if (st.maps.has_caustic_map)
+    std::printf(
+        "caustic map: %u photons aimed at %zu specular objects, %zu stored; trace %.3f s, "
+        "sort %.3f s, kd-tree %.3f s\n",
+        k.emitted, st.maps.specular_spheres.size(), k.stored, k.trace_seconds, k.sort_seconds,
+        k.tree_seconds);
+  else
+    std::printf("caustic map: none (the scene has no mirror or glass)\n");
+  std::printf(
+      "irradiance on the model: %zu samples (spacing %.3g), k = %u: %.3f s (%.2f M "
+      "queries/s)\n",
+      st.lattice.samples(), st.lattice.spacing, st.global_density.k, st.lattice.seconds,
+      static_cast<double>(st.lattice.samples()) / std::max(st.lattice.seconds, 1e-9) / 1e6);
+  std::printf(
+      "view %dx%d, %u spp: first hits %.3f s, caustic estimates %.3f s; total wall %.2f s\n", w, h,
+      a.spp, v.hits_seconds, v.caustic_seconds, wall);
+  std::error_code ec;
+  std::filesystem::create_directories(a.out, ec);
+  if (ec) throw rg::Error(a.out + ": cannot create output folder: " + ec.message());
+  rg::Metadata meta = {{"scene", scene.name}, {"photons", std::to_string(g.emitted)}};
+  rg::write_exr(a.out + "/irradiance.exr", v.irradiance, meta);
+  rg::write_png(a.out + "/irradiance.png", v.irradiance, a.exposure);
+  if (st.maps.has_caustic_map) {
+    rg::write_exr(a.out + "/caustic.exr", v.caustic, meta);
+    rg::write_png(a.out + "/caustic.png", v.caustic, a.exposure);
+  }
+  std::printf("wrote %s/irradiance.{exr,png}%s\n", a.out.c_str(),
+              st.maps.has_caustic_map ? " and caustic.{exr,png}" : "");
+  return 0;
+}
+
 int run_compare(const std::string& a, const std::string& b) {
   rg::ErrorStats e = rg::compare_images(rg::read_image(a), rg::read_image(b));
   std::printf("relMSE %.6g  RMSE %.6g\n", e.relmse, e.rmse);
@@ -142,6 +204,33 @@ int main(int argc, char** argv) {
   CLI::App* reference =
       app.add_subcommand("reference", "Ground truth: the unbiased path tracer, split into terms");
   add_trace_options(reference, ref_args, "reference");
+  PhotonArgs ph;
+  CLI::App* photons = app.add_subcommand(
+      "photons", "Photon stage alone: maps, timings, and the scene shaded from them");
+  photons->add_option("scene", ph.scene,
+                      "Scene JSON or folder (default: the embedded Cornell box)");
+  photons->add_option("-o,--output", ph.out, "Output folder")->default_val("photons");
+  photons->add_option("--photons", ph.stage.photons.global_photons, "Global photons emitted")
+      ->default_val(1000000u)
+      ->check(CLI::Range(1u, 1u << 28));
+  photons
+      ->add_option("--caustic-photons", ph.stage.photons.caustic_photons,
+                   "Photons aimed at mirror/glass objects (0: no caustic map)")
+      ->default_val(1000000u)
+      ->check(CLI::Range(0u, 1u << 28));
+  photons->add_option("--seed", ph.stage.photons.seed, "Random seed")->default_val(1u);
+  photons->add_option("--k", ph.stage.k_global, "Neighbours for the irradiance")
+      ->default_val(100u)
+      ->check(CLI::Range(1u, unsigned(RG_KNN_MAX)));
+  photons->add_option("--caustic-k", ph.stage.k_caustic, "Neighbours for caustics")
+      ->default_val(64u)
+      ->check(CLI::Range(1u, unsigned(RG_KNN_MAX)));
+  photons->add_option("--spp", ph.spp, "View samples per pixel")
+      ->default_val(4u)
+      ->check(CLI::Range(1u, 4096u));
+  photons->add_option("--width", ph.width, "View width")->check(CLI::Range(1, 16384));
+  photons->add_option("--height", ph.height, "View height")->check(CLI::Range(1, 16384));
+  photons->add_option("--exposure", ph.exposure, "PNG exposure in stops")->default_val(0.0f);
   std::string cmp_a, cmp_b;
   CLI::App* compare =
       app.add_subcommand("compare", "relMSE and RMSE of an image against a reference");
@@ -157,6 +246,7 @@ int main(int argc, char** argv) {
   try {
     if (*reference) return run_trace(ref_args, c, false);
     if (*compare) return run_compare(cmp_a, cmp_b);
+    if (*photons) return run_photons(ph, c);
     if (*devices) return run_devices(c);
     return run_trace(render_args, c, true);  // 'render', or no subcommand at all
   } catch (const rg::Error& e) {
