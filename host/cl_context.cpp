@@ -205,6 +205,19 @@ void ClContext::read(const ClMem& m, void* dst, std::size_t bytes) const {
   CL_CHECK(clEnqueueReadBuffer(queue_.get(), m.get(), CL_TRUE, 0, bytes, dst, 0, nullptr, nullptr));
 }
 
+double ClContext::run(const ClKernel& k, std::size_t global) const {
+  global = std::max<std::size_t>(global, 1);
+  cl_event ev = nullptr;
+  CL_CHECK(
+      clEnqueueNDRangeKernel(queue_.get(), k.get(), 1, nullptr, &global, nullptr, 0, nullptr, &ev));
+  ClEvent event(ev);
+  CL_CHECK(clWaitForEvents(1, &ev));
+  cl_ulong t0 = 0, t1 = 0;
+  CL_CHECK(clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_START, sizeof t0, &t0, nullptr));
+  CL_CHECK(clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_END, sizeof t1, &t1, nullptr));
+  return static_cast<double>(t1 - t0) * 1e-9;
+}
+
 ClKernel make_kernel(const ClProgram& program, const char* name) {
   cl_int err = CL_SUCCESS;
   ClKernel k(clCreateKernel(program.get(), name, &err));

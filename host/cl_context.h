@@ -85,6 +85,9 @@ class ClContext {
                   flags | (v.empty() ? 0 : CL_MEM_COPY_HOST_PTR), v.empty() ? nullptr : v.data());
   }
   void read(const ClMem& m, void* dst, std::size_t bytes) const;
+  // Runs `k` over `global` work-items, waits, and returns the device's own time for it
+  // in seconds (OpenCL profiling events).
+  double run(const ClKernel& k, std::size_t global) const;
 
  private:
   ClDeviceInfo info_;

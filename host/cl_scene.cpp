@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <glm/glm.hpp>
+#include <numbers>
 
 #include "error.h"
 
@@ -29,7 +30,7 @@ SceneArrays build_scene_arrays(const Scene& scene) {
     RgLight l{};
     l.triangle = static_cast<int>(i);
     l.area = area;
-    l.power = area * 3.14159265f * le;
+    l.power = area * std::numbers::pi_v<float> * le;
     total += l.power;
     a.lights.push_back(l);
   }

@@ -21,19 +21,6 @@ RgDensityParams params(std::size_t queries, std::size_t photons, const DensitySe
   return p;
 }
 
-double run(const ClContext& cl, const ClKernel& k, std::size_t n) {
-  const std::size_t global = std::max<std::size_t>(n, 1);
-  cl_event ev = nullptr;
-  CL_CHECK(
-      clEnqueueNDRangeKernel(cl.queue(), k.get(), 1, nullptr, &global, nullptr, 0, nullptr, &ev));
-  ClEvent event(ev);
-  CL_CHECK(clWaitForEvents(1, &ev));
-  cl_ulong t0 = 0, t1 = 0;
-  CL_CHECK(clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_START, sizeof t0, &t0, nullptr));
-  CL_CHECK(clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_END, sizeof t1, &t1, nullptr));
-  return static_cast<double>(t1 - t0) * 1e-9;
-}
-
 }  // namespace
 
 PhotonDensity::PhotonDensity(const ClContext& cl, const std::vector<RgPhoton>& photons)
@@ -54,7 +41,7 @@ DensityResult PhotonDensity::estimate(const std::vector<RgQuery>& queries,
   ClMem prm = cl_.buffer(sizeof p, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &p);
   ClMem out = cl_.buffer(queries.size() * 4 * sizeof(float), CL_MEM_WRITE_ONLY);
   set_args(k, photons_, q, prm, out);
-  r.kernel_seconds = run(cl_, k, queries.size());
+  r.kernel_seconds = cl_.run(k, queries.size());
   std::vector<float> host(queries.size() * 4);
   cl_.read(out, host.data(), host.size() * sizeof(float));
   for (std::size_t i = 0; i < queries.size(); ++i) {
@@ -74,7 +61,7 @@ std::vector<int> PhotonDensity::neighbours(const std::vector<RgQuery>& queries,
   ClMem prm = cl_.buffer(sizeof p, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &p);
   ClMem o = cl_.buffer(out.size() * sizeof(int), CL_MEM_WRITE_ONLY);
   set_args(k, photons_, q, prm, o);
-  run(cl_, k, queries.size());
+  cl_.run(k, queries.size());
   cl_.read(o, out.data(), out.size() * sizeof(int));
   return out;
 }

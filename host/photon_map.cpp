@@ -6,6 +6,7 @@
 #include <cmath>
 #include <glm/glm.hpp>
 #include <map>
+#include <numbers>
 
 #include "error.h"
 #include "kd_tree.h"
@@ -56,7 +57,7 @@ std::vector<RgPhotonLight> allot(const Scene& scene, const SceneArrays& a, unsig
     p.area = l.area;
     // Global: Le * area * pi / count (cosine emission). Aimed: Le * area / count, the
     // kernel multiplies by cos / pdf of the aimed direction.
-    const double scale = static_cast<double>(l.area) * (aimed ? 1.0 : M_PI) / count[i];
+    const double scale = static_cast<double>(l.area) * (aimed ? 1.0 : std::numbers::pi) / count[i];
     for (int c = 0; c < 3; ++c) p.power[c] = static_cast<float>(m.emission[c] * scale);
     first += count[i];
   }
@@ -65,6 +66,7 @@ std::vector<RgPhotonLight> allot(const Scene& scene, const SceneArrays& a, unsig
 
 struct PassResult {
   std::vector<RgPhoton> photons;
+  std::vector<RgPhotonLight> lights;  // the allotment the pass emitted
   PhotonPassStats stats;
 };
 
@@ -73,7 +75,8 @@ PassResult run_pass(const ClContext& cl, const ClScene& cs, const Scene& scene, 
   PassResult res;
   res.stats.emitted = photons;
   const bool aimed = !spheres.empty();
-  std::vector<RgPhotonLight> plights = allot(scene, cs.arrays, photons, aimed);
+  res.lights = allot(scene, cs.arrays, photons, aimed);
+  const std::vector<RgPhotonLight>& plights = res.lights;
   ClProgram prog = cl.build("photon_trace.cl");
   ClKernel k = make_kernel(prog, "trace_photons");
   ClMem pl = cl.upload(plights), sph = cl.upload(spheres);
@@ -99,16 +102,7 @@ PassResult run_pass(const ClContext& cl, const ClScene& cs, const Scene& scene, 
     CL_CHECK(clEnqueueWriteBuffer(cl.queue(), counter.get(), CL_TRUE, 0, sizeof zero, &zero, 0,
                                   nullptr, nullptr));
     set_args(k, cs.tris, cs.nodes, cs.tri_material, cs.materials, pl, sph, prm_buf, out, counter);
-    const std::size_t global = photons;
-    cl_event ev = nullptr;
-    CL_CHECK(
-        clEnqueueNDRangeKernel(cl.queue(), k.get(), 1, nullptr, &global, nullptr, 0, nullptr, &ev));
-    ClEvent event(ev);
-    CL_CHECK(clWaitForEvents(1, &ev));
-    cl_ulong t0 = 0, t1 = 0;
-    CL_CHECK(clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_START, sizeof t0, &t0, nullptr));
-    CL_CHECK(clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_END, sizeof t1, &t1, nullptr));
-    res.stats.trace_seconds += static_cast<double>(t1 - t0) * 1e-9;
+    res.stats.trace_seconds += cl.run(k, photons);
     cl_uint stored = 0;
     cl.read(counter, &stored, sizeof stored);
     if (stored > capacity) {
@@ -162,15 +156,15 @@ PhotonMaps trace_photon_maps(const ClContext& cl, const ClScene& cs, const Scene
                              const PhotonSettings& s) {
   if (s.global_photons == 0) throw Error("--photons must be at least 1");
   PhotonMaps maps;
-  for (const RgPhotonLight& l : allot(scene, cs.arrays, s.global_photons, false))
-    for (int c = 0; c < 3; ++c) maps.emitted_power[c] += static_cast<double>(l.power[c]) * l.count;
   for (const RgLight& l : cs.arrays.lights) {
     const RgMaterial& m = scene.materials[cs.arrays.tri_material[l.triangle]];
     for (int c = 0; c < 3; ++c)
-      maps.light_power[c] += static_cast<double>(m.emission[c]) * l.area * M_PI;
+      maps.light_power[c] += static_cast<double>(m.emission[c]) * l.area * std::numbers::pi;
   }
 
   PassResult g = run_pass(cl, cs, scene, s.global_photons, {}, s, 0);
+  for (const RgPhotonLight& l : g.lights)
+    for (int c = 0; c < 3; ++c) maps.emitted_power[c] += static_cast<double>(l.power[c]) * l.count;
   maps.global_stats = g.stats;
   maps.specular_spheres = specular_bounding_spheres(scene);
   maps.has_caustic_map = !maps.specular_spheres.empty() && s.caustic_photons > 0;

@@ -2,6 +2,7 @@
 #include "photon_stage.h"
 
 #include <glm/glm.hpp>
+#include <numbers>
 
 #include "error.h"
 
@@ -42,14 +43,8 @@ std::vector<RgSurfaceHit> first_diffuse_hits(const ClContext& cl, const ClScene&
   ClMem prm = cl.buffer(sizeof p, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &p);
   ClMem out = cl.buffer(n * sizeof(RgSurfaceHit), CL_MEM_WRITE_ONLY);
   set_args(k, cs.tris, cs.nodes, cs.prim_index, cs.tri_material, cs.materials, cam_buf, prm, out);
-  cl_event ev = nullptr;
-  CL_CHECK(clEnqueueNDRangeKernel(cl.queue(), k.get(), 1, nullptr, &n, nullptr, 0, nullptr, &ev));
-  ClEvent event(ev);
-  CL_CHECK(clWaitForEvents(1, &ev));
-  cl_ulong t0 = 0, t1 = 0;
-  CL_CHECK(clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_START, sizeof t0, &t0, nullptr));
-  CL_CHECK(clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_END, sizeof t1, &t1, nullptr));
-  if (seconds) *seconds = static_cast<double>(t1 - t0) * 1e-9;
+  const double t = cl.run(k, n);
+  if (seconds) *seconds = t;
   std::vector<RgSurfaceHit> hits(n);
   cl.read(out, hits.data(), n * sizeof(RgSurfaceHit));
   return hits;
@@ -71,7 +66,8 @@ PhotonView render_photon_view(const ClContext& cl, const ClScene& cs, const Scen
     const RgMaterial& m = scene.materials[scene.tri_material[hit.triangle]];
     const glm::vec3 albedo(m.color[0], m.color[1], m.color[2]);
     const glm::vec3 wgt(hit.weight[0], hit.weight[1], hit.weight[2]);
-    const glm::vec3 L = wgt * albedo / 3.14159265f * st.lattice.at(hit.triangle, hit.b1, hit.b2);
+    const glm::vec3 L =
+        wgt * albedo / std::numbers::pi_v<float> * st.lattice.at(hit.triangle, hit.b1, hit.b2);
     float* px = v.irradiance.rgb.data() + 3 * (i / spp);
     for (int c = 0; c < 3; ++c) px[c] += L[c] * inv;
     RgQuery q{};
@@ -90,7 +86,8 @@ PhotonView render_photon_view(const ClContext& cl, const ClScene& cs, const Scen
       const RgMaterial& m = scene.materials[scene.tri_material[hit.triangle]];
       float* px = v.caustic.rgb.data() + 3 * (owner[j] / spp);
       for (int c = 0; c < 3; ++c)
-        px[c] += hit.weight[c] * m.color[c] / 3.14159265f * r.irradiance[3 * j + c] * inv;
+        px[c] +=
+            hit.weight[c] * m.color[c] / std::numbers::pi_v<float> * r.irradiance[3 * j + c] * inv;
     }
   }
   return v;

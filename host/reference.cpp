@@ -70,9 +70,7 @@ ReferenceResult render_reference(const ClContext& cl, const Scene& scene,
     p.total_light_power = cs.arrays.total_light_power;
     CL_CHECK(clEnqueueWriteBuffer(cl.queue(), prm_buf.get(), CL_TRUE, 0, sizeof p, &p, 0, nullptr,
                                   nullptr));
-    const std::size_t global = px;
-    CL_CHECK(clEnqueueNDRangeKernel(cl.queue(), kernel.get(), 1, nullptr, &global, nullptr, 0,
-                                    nullptr, nullptr));
+    cl.run(kernel, px);
     cl.read(out, host.data(), host.size() * sizeof(float));
     std::vector<double>& acc = half[which];
     for (std::size_t i = 0; i < px; ++i) {

@@ -70,9 +70,7 @@ Queries run(const ClContext& cl, const Scene& scene, const std::vector<RgRay>& r
   set_args(closest, cs.tris, cs.nodes, cs.prim_index, ray_buf, hits, n);
   set_args(any, cs.tris, cs.nodes, shadow_buf, occ, n);
   set_args(brute, scene_tris, nt, ray_buf, brute_hits, n);
-  for (cl_kernel k : {closest.get(), any.get(), brute.get()})
-    CL_CHECK(
-        clEnqueueNDRangeKernel(cl.queue(), k, 1, nullptr, &global, nullptr, 0, nullptr, nullptr));
+  for (const ClKernel* k : {&closest, &any, &brute}) cl.run(*k, global);
   Queries out;
   out.bvh_hits.resize(n);
   out.brute_hits.resize(n);

@@ -1,6 +1,7 @@
 // Photon stage: kd-tree kNN against brute force, power conservation end to end, the
 // furnace box's irradiance, determinism, and a caustic map only where one is needed.
 #include <gtest/gtest.h>
+#include <numbers>
 
 #include <algorithm>
 #include <cmath>
@@ -203,7 +204,7 @@ TEST(Photons, FurnaceIrradianceIsPiWithPoissonNoise) {
         }
         const bool interior = on_wall == 1 && inside == 2;
         if (!interior) continue;
-        const double e = L.irradiance[3 * idx] / M_PI;
+        const double e = L.irradiance[3 * idx] / std::numbers::pi;
         sum += e;
         sum2 += e * e;
         ++n;

@@ -133,9 +133,7 @@ TEST(ClDevice, SharedStructLayoutsMatchTheDevice) {
   ClKernel k = make_kernel(p, "layout_probe");
   ClMem out = cl.buffer(8 * sizeof(int), CL_MEM_WRITE_ONLY);
   set_args(k, out);
-  const std::size_t one = 1;
-  CL_CHECK(
-      clEnqueueNDRangeKernel(cl.queue(), k.get(), 1, nullptr, &one, nullptr, 0, nullptr, nullptr));
+  cl.run(k, 1);
   int s[8];
   cl.read(out, s, sizeof s);
   EXPECT_EQ(s[0], int(sizeof(RgTriangle)));
