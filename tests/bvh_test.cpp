@@ -5,6 +5,7 @@
 // independent check in double precision on the host validates the triangle test.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -66,10 +67,19 @@ Queries run(const ClContext& cl, const Scene& scene, const std::vector<RgRay>& r
   ClMem occ = cl.buffer(n * sizeof(int), CL_MEM_WRITE_ONLY);
   // The brute force gets the scene-order triangles, so its ids need no mapping.
   ClMem scene_tris = cl.upload(scene.triangles);
+  std::vector<cl_float4> spheres(scene.triangles.size());
+  for (std::size_t t = 0; t < scene.triangles.size(); ++t) {
+    const RgTriangle& tr = scene.triangles[t];
+    const glm::vec3 va(tr.v0[0], tr.v0[1], tr.v0[2]), vb(tr.v1[0], tr.v1[1], tr.v1[2]),
+        vc(tr.v2[0], tr.v2[1], tr.v2[2]), ctr = (va + vb + vc) / 3.0f;
+    const float r = std::max({glm::length(va - ctr), glm::length(vb - ctr), glm::length(vc - ctr)});
+    spheres[t] = {{ctr.x, ctr.y, ctr.z, r * 1.0001f + 1e-6f * glm::length(ctr)}};
+  }
+  ClMem sphere_buf = cl.upload(spheres);
   const int nt = static_cast<int>(scene.triangles.size());
   set_args(closest, cs.tris, cs.nodes, cs.prim_index, ray_buf, hits, n);
   set_args(any, cs.tris, cs.nodes, shadow_buf, occ, n);
-  set_args(brute, scene_tris, nt, ray_buf, brute_hits, n);
+  set_args(brute, scene_tris, sphere_buf, nt, ray_buf, brute_hits, n);
   for (const ClKernel* k : {&closest, &any, &brute}) cl.run(*k, global);
   Queries out;
   out.bvh_hits.resize(n);
