@@ -5,6 +5,7 @@
 #include "photon_types.h"
 #include "rng.h"
 #include "sampling.h"
+#include "surface.h"
 
 __kernel void first_diffuse(__global const RgTriangle* tris, __global const RgBvhNode* nodes,
                             __global const int* prim_index, __global const int* tri_material,
@@ -33,38 +34,20 @@ __kernel void first_diffuse(__global const RgTriangle* tris, __global const RgBv
     float bu, bv;
     float t = bvh_closest(bvh, &r, 0.0f, INFINITY, &tri, &bu, &bv);
     if (t < 0.0f) break;
-    __global const RgTriangle* T = tris + tri;
-    float3 v0 = vload3(0, T->v0);
-    float3 e1 = vload3(0, T->v1) - v0, e2 = vload3(0, T->v2) - v0;
-    float3 p = v0 + bu * e1 + bv * e2;
-    float3 ng = normalize(cross(e1, e2));
-    float cos_in = -dot(dir, ng);
-    float3 n = cos_in > 0.0f ? ng : -ng;
+    const Surface sf = surface_at(tris + tri, bu, bv, dir);
     __global const RgMaterial* m = materials + tri_material[tri];
     if (m->type == RG_MAT_DIFFUSE) {
-      vstore3(p, 0, h.pos);
-      vstore3(n, 0, h.normal);
+      vstore3(sf.p, 0, h.pos);
+      vstore3(sf.n, 0, h.normal);
       h.triangle = prim_index[tri];
       h.b1 = bu;
       h.b2 = bv;
       break;
     }
-    if (m->type == RG_MAT_MIRROR) {
-      dir = normalize(dir + 2.0f * cos_in * ng);
-      w *= mat_color(m);
-    } else {
-      float ci = fabs(cos_in), eta = cos_in > 0.0f ? 1.0f / m->ior : m->ior, ct;
-      float F = fresnel_dielectric(ci, eta, &ct);
-      if (rng_float(&rng) < F) {
-        dir = normalize(dir + 2.0f * ci * n);
-      } else {
-        dir = normalize(eta * dir + (eta * ci - ct) * n);
-        w *= mat_color(m);
-      }
-    }
-    float3 a = fabs(p);
-    org = p +
-          (dot(dir, ng) > 0.0f ? ng : -ng) * (prm->ray_epsilon + 4e-6f * fmax(a.x, fmax(a.y, a.z)));
+    float3 f;
+    dir = scatter_specular(m, &sf, dir, &rng, &f);
+    w *= f;
+    org = offset_origin(sf.p, sf.ng, dir, prm->ray_epsilon);
   }
   vstore3(w, 0, h.weight);
   out[id] = h;

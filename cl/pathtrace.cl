@@ -12,6 +12,7 @@
 #include "rng.h"
 #include "sampling.h"
 #include "shared_types.h"
+#include "surface.h"
 
 #define RG_OUT_PER_PIXEL 6 /* 4 terms, total, total squared */
 
@@ -23,16 +24,6 @@ typedef struct {
   __global const RgMaterial* materials;
   __global const RgLight* lights;
 } SceneView;
-
-inline float ray_eps(float eps, float3 p) {
-  float3 a = fabs(p);
-  return eps + 4e-6f * fmax(a.x, fmax(a.y, a.z));
-}
-
-/* Origin for a ray leaving p along dir, pushed off the surface to dir's side. */
-inline float3 offset_origin(float3 p, float3 n, float3 dir, float eps) {
-  return p + (dot(dir, n) > 0.0f ? n : -n) * ray_eps(eps, p);
-}
 
 /* The power heuristic for the sampler with pdf a against the one with pdf b, written
  * so that neither huge nor zero pdfs give NaN. */
@@ -126,12 +117,9 @@ __kernel void pathtrace(__global const RgTriangle* tris, __global const RgBvhNod
       float bu, bv;
       float t = bvh_closest(s.bvh, &r, 0.0f, INFINITY, &tri, &bu, &bv);
       if (t < 0.0f) break;
-      __global const RgTriangle* T = tris + tri;
-      float3 v0 = vload3(0, T->v0);
-      float3 e1 = vload3(0, T->v1) - v0, e2 = vload3(0, T->v2) - v0;
-      float3 p = v0 + bu * e1 + bv * e2; /* on the plane: better than org + t dir */
-      float3 ng = normalize(cross(e1, e2));
-      float cos_in = -dot(dir, ng);
+      const Surface sf = surface_at(tris + tri, bu, bv, dir);
+      const float3 p = sf.p, n = sf.n;
+      const float cos_in = sf.cos_in;
       __global const RgMaterial* m = materials + tri_material[tri];
 
       float3 le = mat_emission(m);
@@ -154,7 +142,6 @@ __kernel void pathtrace(__global const RgTriangle* tris, __global const RgBvhNod
         stage = 2;
       }
 
-      float3 n = cos_in > 0.0f ? ng : -ng; /* faces the incoming ray */
       if (m->type == RG_MAT_DIFFUSE) {
         int nee_term = later_term;
         if (stage == 0) {
@@ -175,25 +162,13 @@ __kernel void pathtrace(__global const RgTriangle* tris, __global const RgBvhNod
         prev_p = p;
         beta *= albedo;
         if (prev_pdf_bsdf <= 0.0f) break;
-      } else if (m->type == RG_MAT_MIRROR) {
-        dir = dir + 2.0f * cos_in * ng; /* reflect about the plane; either side works */
-        beta *= mat_color(m);
-        prev_diffuse = false;
       } else {
-        float ci = fabs(cos_in);
-        float eta = cos_in > 0.0f ? 1.0f / m->ior : m->ior;
-        float ct;
-        float F = fresnel_dielectric(ci, eta, &ct);
-        if (rng_float(&rng) < F) {
-          dir = dir + 2.0f * ci * n;
-        } else {
-          dir = normalize(eta * dir + (eta * ci - ct) * n);
-          beta *= mat_color(m);
-        }
+        float3 w;
+        dir = scatter_specular(m, &sf, dir, &rng, &w);
+        beta *= w;
         prev_diffuse = false;
       }
-      dir = normalize(dir);
-      org = offset_origin(p, ng, dir, prm->ray_epsilon);
+      org = offset_origin(p, sf.ng, dir, prm->ray_epsilon);
 
       if (depth >= 3) {
         float q = fmin(fmax(beta.x, fmax(beta.y, beta.z)), 0.95f);

@@ -17,6 +17,7 @@
 #include "photon_types.h"
 #include "rng.h"
 #include "sampling.h"
+#include "surface.h"
 
 inline float radical_inverse(uint i, uint base) {
   float inv = 1.0f / (float)base, f = inv, r = 0.0f;
@@ -122,7 +123,7 @@ __kernel void trace_photons(__global const RgTriangle* tris, __global const RgBv
     /* L->power holds Le * area / count for this pass (set by the host). */
     power *= cos_y / pdf;
   }
-  float3 org = y + nl * (prm->ray_epsilon + 4e-6f * fmax(fabs(y.x), fmax(fabs(y.y), fabs(y.z))));
+  float3 org = offset_origin(y, nl, dir, prm->ray_epsilon);
   Rng rng = rng_make(prm->seed ^ 0x7a3f19u, i, prm->pass);
   int prev = RG_PREV_LIGHT;
   bool diffuse_seen = false;
@@ -133,13 +134,8 @@ __kernel void trace_photons(__global const RgTriangle* tris, __global const RgBv
     float bu, bv;
     float t = bvh_closest(bvh, &r, 0.0f, INFINITY, &tri, &bu, &bv);
     if (t < 0.0f) return;
-    __global const RgTriangle* T = tris + tri;
-    float3 v0 = vload3(0, T->v0);
-    float3 e1 = vload3(0, T->v1) - v0, e2 = vload3(0, T->v2) - v0;
-    float3 p = v0 + bu * e1 + bv * e2;
-    float3 ng = normalize(cross(e1, e2));
-    float cos_in = -dot(dir, ng);
-    float3 n = cos_in > 0.0f ? ng : -ng;
+    const Surface sf = surface_at(tris + tri, bu, bv, dir);
+    const float3 p = sf.p, n = sf.n;
     __global const RgMaterial* m = materials + tri_material[tri];
     if (m->type == RG_MAT_DIFFUSE) {
       if (prm->num_spheres > 0) { /* caustic pass: L S+ D only */
@@ -158,25 +154,12 @@ __kernel void trace_photons(__global const RgTriangle* tris, __global const RgBv
       dir = cosine_hemisphere(n, rng_float(&rng), rng_float(&rng));
       prev = RG_PREV_DIFFUSE;
       diffuse_seen = true;
-    } else if (m->type == RG_MAT_MIRROR) {
-      dir = normalize(dir + 2.0f * cos_in * ng);
-      power *= mat_color(m);
-      prev = RG_PREV_SPECULAR;
     } else {
-      float ci = fabs(cos_in);
-      float eta = cos_in > 0.0f ? 1.0f / m->ior : m->ior;
-      float ct;
-      float F = fresnel_dielectric(ci, eta, &ct);
-      if (rng_float(&rng) < F) {
-        dir = normalize(dir + 2.0f * ci * n);
-      } else {
-        dir = normalize(eta * dir + (eta * ci - ct) * n);
-        power *= mat_color(m);
-      }
+      float3 w;
+      dir = scatter_specular(m, &sf, dir, &rng, &w);
+      power *= w;
       prev = RG_PREV_SPECULAR;
     }
-    float3 a = fabs(p);
-    float eps = prm->ray_epsilon + 4e-6f * fmax(a.x, fmax(a.y, a.z));
-    org = p + (dot(dir, ng) > 0.0f ? ng : -ng) * eps;
+    org = offset_origin(p, sf.ng, dir, prm->ray_epsilon);
   }
 }

@@ -225,6 +225,11 @@ int main(int argc, char** argv) {
   photons->add_option("--caustic-k", ph.stage.k_caustic, "Neighbours for caustics")
       ->default_val(64u)
       ->check(CLI::Range(1u, unsigned(RG_KNN_MAX)));
+  photons
+      ->add_option("--irradiance-spacing", ph.stage.lattice_spacing,
+                   "Spacing of the irradiance samples on the model, in scene units "
+                   "(default: from the photon count, about 4 photons a sample)")
+      ->check(CLI::PositiveNumber);
   photons->add_option("--spp", ph.spp, "View samples per pixel")
       ->default_val(4u)
       ->check(CLI::Range(1u, 4096u));
