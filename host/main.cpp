@@ -5,6 +5,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 
@@ -20,9 +21,24 @@
 namespace {
 
 std::atomic<bool> g_cancel{false};
+std::atomic<long long> g_first_sigint_ns{0};
 
+long long monotonic_ns() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);  // async-signal-safe
+  return static_cast<long long>(t.tv_sec) * 1000000000LL + t.tv_nsec;
+}
+
+// The first Ctrl-C asks the render to stop after its current launch and write what it
+// has; a second one, later than 0.5 s, exits at once. (One Ctrl-C can arrive twice:
+// `timeout` signals both the process and its group.)
 void on_sigint(int) {
-  if (g_cancel.exchange(true)) std::_Exit(130);  // a second Ctrl-C stops at once
+  const long long now = monotonic_ns();
+  if (!g_cancel.exchange(true)) {
+    g_first_sigint_ns = now;
+    return;
+  }
+  if (now - g_first_sigint_ns.load() > 500000000LL) std::_Exit(130);
 }
 
 rg::Scene load(const std::string& path) {
@@ -63,6 +79,7 @@ void add_trace_options(CLI::App* cmd, TraceArgs& a, const char* default_out) {
 }
 
 int run_trace(const TraceArgs& a, const Common& c, bool is_render) {
+  std::signal(SIGINT, on_sigint);
   rg::Scene scene = load(a.scene);
   rg::ClContext cl({c.cl_device});
   rg::ReferenceOptions opt;
@@ -81,7 +98,6 @@ int run_trace(const TraceArgs& a, const Common& c, bool is_render) {
   std::fprintf(stderr, "rastergi: %s: %zu triangles, %zu materials; OpenCL on %s\n",
                scene.source.c_str(), scene.triangles.size(), scene.materials.size(),
                cl.info().device_name.c_str());
-  std::signal(SIGINT, on_sigint);
   rg::ReferenceResult r = rg::render_reference(cl, scene, opt);
   std::signal(SIGINT, SIG_DFL);
   if (r.spp == 0) throw rg::Error("cancelled before the first sample: nothing written");

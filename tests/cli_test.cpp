@@ -205,9 +205,11 @@ TEST_F(Cli, MissingVulkanDriverSaysWhatToInstall) {
 // Ctrl-C: the render stops after the launch in flight, writes what it has, marks it
 // cancelled and exits 130.
 TEST_F(Cli, InterruptWritesPartialResult) {
-  const std::string cmd = "timeout --preserve-status -s INT 4 " + std::string(RASTERGI_BIN) +
-                          " -q reference " + path("scene.json") + " -o " + path("out") +
-                          " --spp 10000000 --width 64 --height 64 2>&1";
+  // --foreground: signal the renderer only, as a terminal's Ctrl-C does (without it,
+  // timeout signals the process and its group, so the renderer sees two SIGINTs).
+  const std::string cmd = "timeout --foreground --preserve-status -s INT 4 " +
+                          std::string(RASTERGI_BIN) + " -q reference " + path("scene.json") +
+                          " -o " + path("out") + " --spp 10000000 --width 64 --height 64 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf;
