@@ -85,8 +85,8 @@ typedef struct RgTraceParams {
   rg_u32 max_depth;    /* hard cap on bounces; Russian roulette ends paths first */
   float ray_epsilon;   /* scene-scaled offset for secondary ray origins */
   rg_i32 num_lights;
-  float total_light_power;
   rg_i32 pad0;
+  rg_i32 pad1;
 } RgTraceParams;
 
 /* A ray for the BVH query kernel used by tests and benchmarks. */

@@ -60,7 +60,6 @@ SceneArrays build_scene_arrays(const Scene& scene) {
     prev = end;
   }
   a.lights = std::move(kept);
-  a.total_light_power = static_cast<float>(total);
   const glm::vec3 diag = scene.bounds_max() - scene.bounds_min();
   a.ray_epsilon = 1e-5f * glm::length(diag);
   return a;

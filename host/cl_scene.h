@@ -18,8 +18,7 @@ struct SceneArrays {
   std::vector<int> tri_material;     // BVH order
   std::vector<float> tri_light_pdf;  // BVH order: light-sampling pdf per unit area, or 0
   std::vector<RgLight> lights;       // .triangle in BVH order
-  float total_light_power = 0.0f;
-  float ray_epsilon = 0.0f;  // scaled to the scene, so precision follows its size
+  float ray_epsilon = 0.0f;          // scaled to the scene, so precision follows its size
 };
 
 SceneArrays build_scene_arrays(const Scene& scene);

@@ -39,13 +39,4 @@ void build_kd_tree(std::vector<RgPhoton>& photons) {
   build(photons, 0, photons.size());
 }
 
-int kd_tree_depth(std::size_t n) {
-  int d = 0;
-  while (n > 0) {
-    n /= 2;
-    ++d;
-  }
-  return d;
-}
-
 }  // namespace rg

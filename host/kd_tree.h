@@ -13,7 +13,4 @@ namespace rg {
 // Reorders `photons` into tree order and sets each one's `axis`.
 void build_kd_tree(std::vector<RgPhoton>& photons);
 
-// Depth of the tree over n photons (what the kernels' traversal stack must hold).
-int kd_tree_depth(std::size_t n);
-
 }  // namespace rg

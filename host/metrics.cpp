@@ -23,9 +23,6 @@ ErrorStats compare_images(const Image& x, const Image& ref) {
   return {std::sqrt(se / n), rel / n};
 }
 
-double rmse(const Image& x, const Image& ref) {
-  return compare_images(x, ref).rmse;
-}
 double relmse(const Image& x, const Image& ref) {
   return compare_images(x, ref).relmse;
 }

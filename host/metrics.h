@@ -13,7 +13,6 @@ struct ErrorStats {
 
 // Throws rg::Error if the sizes differ.
 ErrorStats compare_images(const Image& x, const Image& ref);
-double rmse(const Image& x, const Image& ref);
 double relmse(const Image& x, const Image& ref);
 
 }  // namespace rg

@@ -67,7 +67,6 @@ ReferenceResult render_reference(const ClContext& cl, const Scene& scene,
     p.max_depth = opt.max_depth;
     p.ray_epsilon = cs.arrays.ray_epsilon;
     p.num_lights = static_cast<int>(cs.arrays.lights.size());
-    p.total_light_power = cs.arrays.total_light_power;
     CL_CHECK(clEnqueueWriteBuffer(cl.queue(), prm_buf.get(), CL_TRUE, 0, sizeof p, &p, 0, nullptr,
                                   nullptr));
     cl.run(kernel, px);

@@ -20,11 +20,6 @@ glm::vec3 Scene::bounds_max() const {
   return hi;
 }
 
-bool Scene::has_specular() const {
-  return std::any_of(tri_material.begin(), tri_material.end(),
-                     [&](int m) { return materials[m].type != RG_MAT_DIFFUSE; });
-}
-
 std::size_t Scene::num_emissive_triangles() const {
   return static_cast<std::size_t>(
       std::count_if(tri_material.begin(), tri_material.end(), [&](int m) {

@@ -41,7 +41,6 @@ struct Scene {
 
   glm::vec3 bounds_min() const;
   glm::vec3 bounds_max() const;
-  bool has_specular() const;
   std::size_t num_emissive_triangles() const;
 };
 
