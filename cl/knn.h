@@ -95,4 +95,46 @@ inline float knn_search(__global const RgPhoton* ph, uint num, float3 q, float3 
   return h->n == k ? r2 : max_r2;
 }
 
+/* The summed power of every photon within sqrt(r2) whose normal agrees with n, and how
+ * many there were: the fixed-radius estimate, for counts beyond a private heap. */
+inline float3 range_sum(__global const RgPhoton* ph, uint num, float3 q, float3 n, float r2,
+                        int* count) {
+  int lo_s[RG_KD_STACK], hi_s[RG_KD_STACK];
+  int sp = 1;
+  float3 sum = (float3)(0.0f);
+  *count = 0;
+  lo_s[0] = 0;
+  hi_s[0] = (int)num;
+  while (sp > 0) {
+    --sp;
+    int lo = lo_s[sp], hi = hi_s[sp];
+    while (lo < hi) {
+      int mid = lo + (hi - lo) / 2;
+      __global const RgPhoton* p = ph + mid;
+      float3 d = vload3(0, p->pos) - q;
+      if (dot(d, d) < r2 && dot(vload3(0, p->normal), n) >= RG_NORMAL_COS) {
+        sum += vload3(0, p->power);
+        ++*count;
+      }
+      int axis = p->axis;
+      if (axis > 2) break;
+      float delta = (axis == 0 ? q.x : (axis == 1 ? q.y : q.z)) - p->pos[axis];
+      int nlo, nhi, flo, fhi;
+      if (delta < 0.0f) {
+        nlo = lo, nhi = mid, flo = mid + 1, fhi = hi;
+      } else {
+        nlo = mid + 1, nhi = hi, flo = lo, fhi = mid;
+      }
+      if (delta * delta < r2 && flo < fhi && sp < RG_KD_STACK) {
+        lo_s[sp] = flo;
+        hi_s[sp] = fhi;
+        ++sp;
+      }
+      lo = nlo;
+      hi = nhi;
+    }
+  }
+  return sum;
+}
+
 #endif

@@ -1,23 +1,31 @@
 /* Density estimates at query points from a photon map: irradiance E (W/m^2 in scene
  * units) from the k nearest photons, with a box filter (the global map's irradiance on
- * the model) or Jensen's cone filter (caustics). Also the raw neighbour lists, so the
- * tests can compare them with brute force. */
+ * the model) or Jensen's cone filter (caustics). The box estimate divides by the area of
+ * the surface inside the search ball (cl/surface_area.h), not pi r^2, so edges and
+ * corners are not darkened, and can widen to a fixed radius holding many more photons
+ * than the heap does. Also the raw neighbour lists, so the tests can compare them with
+ * brute force. */
 #include "knn.h"
 #include "photon_types.h"
+#include "surface_area.h"
 
 #define RG_PI 3.14159265358979323846f
 
 __kernel void density_estimate(__global const RgPhoton* photons, __global const RgQuery* queries,
-                               __constant const RgDensityParams* prm, __global float4* out) {
+                               __constant const RgDensityParams* prm,
+                               __global const RgTriangle* surf_tris,
+                               __global const RgBvhNode* surf_nodes, __global float4* out) {
   uint i = get_global_id(0);
   if (i >= prm->num_queries) return;
   float3 q = vload3(0, queries[i].pos), n = vload3(0, queries[i].normal);
   KnnHeap h;
   int k = (int)min(prm->k, (uint)RG_KNN_MAX);
-  float r2 = knn_search(photons, prm->num_photons, q, n, k, prm->max_radius * prm->max_radius, &h);
+  const float max_r2 = prm->max_radius * prm->max_radius;
+  float r2 = knn_search(photons, prm->num_photons, q, n, k, max_r2, &h);
   float3 sum = (float3)(0.0f);
-  /* When the k-th photon sets the radius it lies on the disc's edge; counting it would
-   * overestimate by k/(k-1) (for a Poisson process, (k-1)/(pi r_k^2) is the unbiased
+  int used = 0;
+  /* When the k-th photon sets the radius it lies on the ball's edge; counting it would
+   * overestimate by k/(k-1) (for a Poisson process, (k-1)/A(r_k) is the unbiased
    * density). It is the heap's root, slot 0. */
   const int first = h.n == k ? 1 : 0;
   if (prm->cone) {
@@ -27,11 +35,27 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
       sum += w * vload3(0, photons[h.idx[j]].power);
     }
     sum /= (1.0f - 2.0f / (3.0f * prm->cone_k));
+    used = h.n - first;
+  } else if (prm->range_count > (uint)k && h.n == k && k > 1) {
+    /* Widen the k-NN radius to one expected to hold range_count photons (the count
+     * grows as r^2 in a plane, an edge or a corner alike) and sum them all: a fixed
+     * radius has no k-th-photon bias, and the noise falls as 1/sqrt(range_count). */
+    r2 = min(r2 * (float)prm->range_count / (float)(k - 1), max_r2);
+    sum = range_sum(photons, prm->num_photons, q, n, r2, &used);
   } else {
     for (int j = first; j < h.n; ++j) sum += vload3(0, photons[h.idx[j]].power);
+    used = h.n - first;
   }
-  float3 e = r2 > 0.0f ? sum / (RG_PI * r2) : (float3)(0.0f);
-  out[i] = (float4)(e, (float)h.n);
+  float area = RG_PI * r2;
+  if (prm->num_surface_tris > 0 && !prm->cone) {
+    /* The cone filter's weights would need their integral over the clipped disc; it
+     * keeps the full disc. A query whose own surface is not among the front faces
+     * (a back face) finds no area and keeps pi r^2 too. */
+    float a = surface_area_in_ball(surf_nodes, surf_tris, q, n, r2);
+    if (a > 0.0f) area = a;
+  }
+  float3 e = r2 > 0.0f ? sum / area : (float3)(0.0f);
+  out[i] = (float4)(e, (float)used);
 }
 
 /* The neighbour indices (tree order) of each query, unordered, -1 padded. */

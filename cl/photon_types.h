@@ -64,11 +64,12 @@ typedef struct RgQuery {
 typedef struct RgDensityParams {
   rg_u32 num_queries;
   rg_u32 num_photons;
-  rg_u32 k;         /* neighbours, at most RG_KNN_MAX */
-  rg_i32 cone;      /* 1: cone filter (caustics), 0: box */
-  float max_radius; /* search radius cap */
-  float cone_k;     /* cone filter constant (Jensen's k >= 1) */
-  float pad0, pad1;
+  rg_u32 k;                /* neighbours, at most RG_KNN_MAX */
+  rg_i32 cone;             /* 1: cone filter (caustics), 0: box */
+  float max_radius;        /* search radius cap */
+  float cone_k;            /* cone filter constant (Jensen's k >= 1) */
+  rg_u32 range_count;      /* > k: widen to a radius expected to hold this many photons */
+  rg_u32 num_surface_tris; /* 0: divide by pi r^2 (no surfaces given) */
 } RgDensityParams;
 
 #define RG_KNN_MAX 128

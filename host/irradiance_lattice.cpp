@@ -33,6 +33,14 @@ double diffuse_area(const Scene& scene) {
   return a;
 }
 
+std::vector<RgTriangle> diffuse_triangles(const Scene& scene) {
+  std::vector<RgTriangle> out;
+  for (std::size_t t = 0; t < scene.triangles.size(); ++t)
+    if (scene.materials[scene.tri_material[t]].type == RG_MAT_DIFFUSE)
+      out.push_back(scene.triangles[t]);
+  return out;
+}
+
 IrradianceLattice precompute_irradiance(const Scene& scene, const PhotonDensity& global_map,
                                         std::size_t photon_count, const DensitySettings& density,
                                         const LatticeSettings& settings) {

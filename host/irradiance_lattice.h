@@ -38,5 +38,7 @@ IrradianceLattice precompute_irradiance(const Scene& scene, const PhotonDensity&
 
 // Total area of the diffuse triangles.
 double diffuse_area(const Scene& scene);
+// The diffuse triangles: the surfaces photons are stored on.
+std::vector<RgTriangle> diffuse_triangles(const Scene& scene);
 
 }  // namespace rg

@@ -238,6 +238,12 @@ int main(int argc, char** argv) {
   photons->add_option("--k", ph.stage.k_global, "Neighbours for the irradiance")
       ->default_val(100u)
       ->check(CLI::Range(1u, unsigned(RG_KNN_MAX)));
+  photons
+      ->add_option("--irradiance-count", ph.stage.irradiance_count,
+                   "Photons per irradiance estimate; above --k the k-NN radius widens to a "
+                   "fixed one expected to hold this many (less noise, more blur)")
+      ->default_val(0u)
+      ->check(CLI::Range(0u, 1u << 24));
   photons->add_option("--caustic-k", ph.stage.k_caustic, "Neighbours for caustics")
       ->default_val(64u)
       ->check(CLI::Range(1u, unsigned(RG_KNN_MAX)));

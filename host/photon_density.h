@@ -15,6 +15,9 @@ struct DensitySettings {
   float max_radius = 0.0f;  // search radius cap, in scene units (required)
   bool cone = false;        // cone filter (caustics) instead of box
   float cone_k = 1.1f;      // Jensen's cone constant
+  // Box filter only: more than k widens the k-NN radius to one expected to hold this
+  // many photons and sums them all (less noise, more blur); k or less: plain k-NN.
+  unsigned range_count = 0;
 };
 
 struct DensityResult {
@@ -25,16 +28,19 @@ struct DensityResult {
 
 class PhotonDensity {
  public:
-  // Uploads the map (kd-tree order) once; estimates then run against it.
-  PhotonDensity(const ClContext& cl, const std::vector<RgPhoton>& photons);
+  // Uploads the map (kd-tree order) once; estimates then run against it. `surfaces` are
+  // the triangles photons are stored on (the scene's diffuse ones): the box filter
+  // divides by their area inside the search ball. Without them it divides by pi r^2.
+  PhotonDensity(const ClContext& cl, const std::vector<RgPhoton>& photons,
+                const std::vector<RgTriangle>& surfaces = {});
   DensityResult estimate(const std::vector<RgQuery>& queries, const DensitySettings& s) const;
   // The neighbour sets (tree indices, unordered, -1 padded to k) for tests.
   std::vector<int> neighbours(const std::vector<RgQuery>& queries, const DensitySettings& s) const;
 
  private:
   const ClContext& cl_;
-  std::size_t count_;
-  ClMem photons_;
+  std::size_t count_, surface_count_;
+  ClMem photons_, surface_tris_, surface_nodes_;
   ClProgram program_;
 };
 

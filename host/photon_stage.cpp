@@ -15,10 +15,11 @@ PhotonStage run_photon_stage(const ClContext& cl, const ClScene& cs, const Scene
   const float diag = glm::length(scene.bounds_max() - scene.bounds_min());
   st.global_density.k = s.k_global;
   st.global_density.max_radius = s.max_radius_global > 0 ? s.max_radius_global : 0.05f * diag;
+  st.global_density.range_count = s.irradiance_count;
   st.caustic_density.k = s.k_caustic;
   st.caustic_density.max_radius = s.max_radius_caustic > 0 ? s.max_radius_caustic : 0.02f * diag;
   st.caustic_density.cone = true;
-  st.global = std::make_unique<PhotonDensity>(cl, st.maps.global);
+  st.global = std::make_unique<PhotonDensity>(cl, st.maps.global, diffuse_triangles(scene));
   if (st.maps.has_caustic_map) st.caustic = std::make_unique<PhotonDensity>(cl, st.maps.caustic);
   LatticeSettings ls;
   ls.spacing = s.lattice_spacing;

@@ -19,6 +19,7 @@ namespace rg {
 struct PhotonStageSettings {
   PhotonSettings photons;
   unsigned k_global = 100;
+  unsigned irradiance_count = 0;  // > k_global: fixed-radius estimate over this many
   unsigned k_caustic = 64;
   float max_radius_global = 0.0f;   // 0: 5% of the scene's diagonal
   float max_radius_caustic = 0.0f;  // 0: 2% of the scene's diagonal

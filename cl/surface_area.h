@@ -1,0 +1,60 @@
+/* The area of the surface a density estimate's search ball covers: the diffuse
+ * triangles (their front sides, facing within the photons' normal test of the query
+ * normal) inside the ball, found through a BVH over those triangles. Dividing by this
+ * instead of pi r^2 removes the boundary bias at edges and corners and stays exact on
+ * curved or slanted neighbours, because the photons are gathered from the same ball. */
+#ifndef RASTERGI_SURFACE_AREA_H
+#define RASTERGI_SURFACE_AREA_H
+
+#include "disc_area.h"
+#include "knn.h"
+#include "shared_types.h"
+
+#define RG_AREA_STACK 64
+
+/* Area of ball(q, r) intersected with the triangle's plane region, or 0 when its front
+ * does not face n. */
+inline float ball_triangle_area(float3 q, float3 n, float r2, __global const RgTriangle* t) {
+  float3 v0 = vload3(0, t->v0), v1 = vload3(0, t->v1), v2 = vload3(0, t->v2);
+  float3 e1 = v1 - v0, e2 = v2 - v0;
+  float3 ng = cross(e1, e2);
+  float len = length(ng);
+  float l1 = length(e1);
+  if (!(len > 0.0f) || !(l1 > 0.0f)) return 0.0f;
+  ng /= len;
+  if (dot(ng, n) < RG_NORMAL_COS) return 0.0f;
+  float d = dot(q - v0, ng);
+  float rho2 = r2 - d * d;
+  if (!(rho2 > 0.0f)) return 0.0f;
+  float3 c = q - d * ng;
+  float3 u = e1 / l1, w = cross(ng, u);
+  float3 a = v0 - c, b = v1 - c, cc = v2 - c;
+  return rg_disc_triangle_area(0.0f, 0.0f, sqrt(rho2), dot(a, u), dot(a, w), dot(b, u), dot(b, w),
+                               dot(cc, u), dot(cc, w));
+}
+
+inline float surface_area_in_ball(__global const RgBvhNode* nodes, __global const RgTriangle* tris,
+                                  float3 q, float3 n, float r2) {
+  int stack[RG_AREA_STACK];
+  int sp = 0, node = 0;
+  float area = 0.0f;
+  for (;;) {
+    __global const RgBvhNode* nd = nodes + node;
+    float3 dd = q - clamp(q, vload3(0, nd->bmin), vload3(0, nd->bmax));
+    if (dot(dd, dd) <= r2) {
+      if (nd->count > 0) {
+        for (int i = 0; i < nd->count; ++i)
+          area += ball_triangle_area(q, n, r2, tris + nd->offset + i);
+      } else if (sp < RG_AREA_STACK) { /* depth <= 60 (host/bvh.h): never full */
+        stack[sp++] = nd->offset;
+        node = node + 1;
+        continue;
+      }
+    }
+    if (sp == 0) break;
+    node = stack[--sp];
+  }
+  return area;
+}
+
+#endif
