@@ -101,7 +101,56 @@ typedef struct RgHit {
   float u, v;      /* barycentrics of v1 and v2 */
 } RgHit;
 
+/* A gather point: a diffuse surface point a pixel sees, directly or through mirrors and
+ * glass; the one interface every term of the render works on (DESIGN.md). `weight` is
+ * the specular chain's throughput times the pixel sample's share (1 / samples per
+ * pixel). The Vulkan shaders declare the same layout in std430 (vk/shaders/). */
+typedef struct RgGatherPoint {
+  float pos[3];
+  rg_i32 pixel;    /* y * width + x */
+  float normal[3]; /* geometric, facing the side the pixel sees */
+  rg_i32 triangle; /* scene triangle index */
+  float weight[3];
+  float b1; /* barycentrics of v1 and v2 on `triangle` */
+  float albedo[3];
+  float b2;
+} RgGatherPoint;
+
+/* One point sample of the area lights for the direct term: it adds
+ * power * max(0, dot(normal, w)) * max(0, dot(n_x, -w)) / d^2 to the irradiance at a
+ * visible point x, where d = |x - pos| and w = (x - pos) / d. `power` is the
+ * emitted radiance divided by the sample's area pdf and by the number of samples, so
+ * the sum over samples is an unbiased estimate of the direct irradiance. */
+typedef struct RgLightSample {
+  float pos[4];
+  float normal[4]; /* the light's front face */
+  float power[4];
+} RgLightSample;
+
+/* A G-buffer texel: the first surface a camera sample sees (written by the Vulkan
+ * G-buffer pass, read by the gather-point kernel). */
+#define RG_NO_TRIANGLE 0xffffffffu
+typedef struct RgPrimaryHit {
+  rg_u32 triangle; /* scene triangle index, or RG_NO_TRIANGLE */
+  float b1, b2;    /* barycentrics of v1 and v2 */
+  float t;         /* distance along the camera ray, or -1 */
+} RgPrimaryHit;
+
+/* Settings of the gather-point kernels (cl/gather_points.cl). */
+typedef struct RgGatherParams {
+  rg_u32 width, height;
+  rg_u32 spp;       /* G-buffer passes, each with its own sub-pixel jitter */
+  rg_u32 max_depth; /* specular bounces along a chain */
+  float min_weight; /* a branch whose largest weight component falls below this is cut */
+  float ray_epsilon;
+  rg_u32 pad0, pad1;
+} RgGatherParams;
+
 #ifndef __OPENCL_C_VERSION__
+static_assert(sizeof(RgPrimaryHit) == 16);
+static_assert(sizeof(RgGatherParams) == 32);
+static_assert(sizeof(RgGatherPoint) == 64);
+static_assert(sizeof(RgLightSample) == 48);
 static_assert(sizeof(RgTriangle) == 48);
 static_assert(sizeof(RgMaterial) == 32);
 static_assert(sizeof(RgBvhNode) == 32);

@@ -59,4 +59,27 @@ inline float3 scatter_specular(__global const RgMaterial* m, const Surface* s, f
   return normalize(eta * dir + (eta * ci - ct) * s->n);
 }
 
+/* Both ways light leaves a perfect specular surface, each with its weight: one for a
+ * mirror or total internal reflection, reflection (Fresnel F) and refraction (1 - F,
+ * times the glass's transmittance) otherwise. For the deterministic specular chains of
+ * the render, where the path tracer above picks one at random. Returns the count. */
+inline int specular_branches(__global const RgMaterial* m, const Surface* s, float3 dir,
+                             float3 dirs[2], float3 weights[2]) {
+  if (m->type == RG_MAT_MIRROR) {
+    dirs[0] = normalize(dir + 2.0f * s->cos_in * s->ng);
+    weights[0] = mat_color(m);
+    return 1;
+  }
+  float ci = fabs(s->cos_in);
+  float eta = s->cos_in > 0.0f ? 1.0f / m->ior : m->ior;
+  float ct;
+  float F = fresnel_dielectric(ci, eta, &ct);
+  dirs[0] = normalize(dir + 2.0f * ci * s->n);
+  weights[0] = (float3)(F);
+  if (F >= 1.0f) return 1;
+  dirs[1] = normalize(eta * dir + (eta * ci - ct) * s->n);
+  weights[1] = (1.0f - F) * mat_color(m);
+  return 2;
+}
+
 #endif

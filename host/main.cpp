@@ -1,4 +1,4 @@
-// rastergi command line: render, reference, compare, devices.
+// rastergi command line: render, reference, photons, compare, devices.
 #include <CLI/CLI.hpp>
 
 #include <atomic>
@@ -15,6 +15,7 @@
 #include "metrics.h"
 #include "photon_stage.h"
 #include "reference.h"
+#include "render.h"
 #include "scene.h"
 #include "vk_context.h"
 
@@ -78,7 +79,7 @@ void add_trace_options(CLI::App* cmd, TraceArgs& a, const char* default_out) {
   cmd->add_option("--exposure", a.exposure, "PNG exposure in stops")->default_val(0.0f);
 }
 
-int run_trace(const TraceArgs& a, const Common& c, bool is_render) {
+int run_trace(const TraceArgs& a, const Common& c) {
   std::signal(SIGINT, on_sigint);
   rg::Scene scene = load(a.scene);
   rg::ClContext cl({c.cl_device});
@@ -90,11 +91,6 @@ int run_trace(const TraceArgs& a, const Common& c, bool is_render) {
   opt.height = a.height;
   opt.progress = !c.quiet;
   opt.cancel = &g_cancel;
-  if (is_render)
-    std::fprintf(stderr,
-                 "rastergi: note: the rasterization stages are not built yet; 'render' runs the "
-                 "reference path tracer at %u spp\n",
-                 opt.spp);
   std::fprintf(stderr, "rastergi: %s: %zu triangles, %zu materials; OpenCL on %s\n",
                scene.source.c_str(), scene.triangles.size(), scene.materials.size(),
                cl.info().device_name.c_str());
@@ -112,6 +108,52 @@ int run_trace(const TraceArgs& a, const Common& c, bool is_render) {
       "variance.exr,reference.json}\n",
       a.out.c_str());
   return r.cancelled ? 130 : 0;
+}
+
+struct RenderArgs {
+  std::string scene, out;
+  rg::RenderOptions opt;
+  float exposure = 0.0f;
+};
+
+std::string render_command(const RenderArgs& a, const rg::Scene& scene) {
+  const rg::RenderOptions& o = a.opt;
+  return "rastergi render " + scene.source + " -o " + a.out + " --photons " +
+         std::to_string(o.photons.global_photons) + " --caustic-photons " +
+         std::to_string(o.photons.caustic_photons) + " --light-samples " +
+         std::to_string(o.light_samples) + " --shadow-res " + std::to_string(o.shadow_res) +
+         " --spp " + std::to_string(o.spp) + " --seed " + std::to_string(o.seed) +
+         (o.width ? " --width " + std::to_string(o.width) : std::string()) +
+         (o.height ? " --height " + std::to_string(o.height) : std::string());
+}
+
+int run_render(const RenderArgs& a, const Common& c) {
+  rg::Scene scene = load(a.scene);
+  rg::ClContext cl({c.cl_device});
+  rg::vk::Context vk({c.vk_device, false});
+  std::fprintf(stderr, "rastergi: %s: %zu triangles; OpenCL on %s, Vulkan on %s\n",
+               scene.source.c_str(), scene.triangles.size(), cl.info().device_name.c_str(),
+               vk.device_name().c_str());
+  rg::RenderOptions o = a.opt;
+  o.progress = !c.quiet;
+  rg::RenderResult r = rg::render(vk, cl, scene, o);
+  rg::write_render(a.out, scene, r, o, render_command(a, scene), a.exposure);
+  std::fprintf(stderr, "%-56s %10s %10s\n", "stage", "host s", "device s");
+  double sum = 0.0;
+  for (const rg::StageTime& s : r.stages) {
+    std::fprintf(stderr, "%-56s %10.3f %10.3f\n", s.name.c_str(), s.host_seconds, s.device_seconds);
+    sum += s.host_seconds;
+  }
+  std::fprintf(stderr, "%-56s %10.3f\n", "total (wall)", r.seconds);
+  std::printf(
+      "%s: %dx%d, %u spp, %zu gather points, %zu light samples, %zu+%zu photons stored; %.2f s\n",
+      scene.name.c_str(), r.total.width, r.total.height, o.spp, r.gather_points, r.light_samples,
+      r.global_photons, r.caustic_photons, r.seconds);
+  std::printf(
+      "wrote %s/{total.exr,total.png,emitted.exr,direct.exr,caustic.exr,"
+      "indirect_provisional.exr,render.json} (indirect: provisional, from the photon map)\n",
+      a.out.c_str());
+  return 0;
 }
 
 struct PhotonArgs {
@@ -173,9 +215,15 @@ int run_photons(const PhotonArgs& a, const Common& c) {
   return 0;
 }
 
-int run_compare(const std::string& a, const std::string& b) {
-  rg::ErrorStats e = rg::compare_images(rg::read_image(a), rg::read_image(b));
+int run_compare(const std::string& a, const std::string& b, const std::string& side,
+                float exposure) {
+  const rg::Image x = rg::read_image(a), ref = rg::read_image(b);
+  rg::ErrorStats e = rg::compare_images(x, ref);
   std::printf("relMSE %.6g  RMSE %.6g\n", e.relmse, e.rmse);
+  if (!side.empty()) {
+    rg::write_png(side, rg::side_by_side(x, ref, exposure));
+    std::printf("wrote %s (image | reference | relative error, log scale 1e-5..1)\n", side.c_str());
+  }
   return 0;
 }
 
@@ -213,10 +261,38 @@ int main(int argc, char** argv) {
                  "(default: a GPU if there is one, else lavapipe)");
   app.add_flag("-q,--quiet", c.quiet, "No progress bars");
 
-  TraceArgs render_args, ref_args;
+  TraceArgs ref_args;
+  RenderArgs ra;
   CLI::App* render =
       app.add_subcommand("render", "Render a scene (default: the embedded Cornell box)");
-  add_trace_options(render, render_args, "out");
+  render->add_option("scene", ra.scene,
+                     "Scene JSON, or a folder with scene.json (default: the embedded Cornell box)");
+  render->add_option("-o,--output", ra.out, "Output folder")->default_val("out");
+  render->add_option("--photons", ra.opt.photons.global_photons, "Global photons emitted")
+      ->default_val(ra.opt.photons.global_photons)
+      ->check(CLI::Range(1u, 1u << 28));
+  render
+      ->add_option("--caustic-photons", ra.opt.photons.caustic_photons,
+                   "Photons aimed at mirror/glass objects (ignored without them)")
+      ->default_val(ra.opt.photons.caustic_photons)
+      ->check(CLI::Range(0u, 1u << 28));
+  render
+      ->add_option("--light-samples", ra.opt.light_samples,
+                   "Point samples of the lights for the direct term, one shadow map each")
+      ->default_val(ra.opt.light_samples)
+      ->check(CLI::Range(1u, 65536u));
+  render->add_option("--shadow-res", ra.opt.shadow_res, "Shadow map resolution per cube face")
+      ->default_val(ra.opt.shadow_res)
+      ->check(CLI::Range(16u, 8192u));
+  render->add_option("--spp", ra.opt.spp, "G-buffer samples (sub-pixel positions) per pixel")
+      ->default_val(ra.opt.spp)
+      ->check(CLI::Range(1u, 1024u));
+  render->add_option("--seed", ra.opt.seed, "Random seed")->default_val(ra.opt.seed);
+  render->add_option("--width", ra.opt.width, "Image width (default: the scene's)")
+      ->check(CLI::Range(1, 16384));
+  render->add_option("--height", ra.opt.height, "Image height (default: the scene's)")
+      ->check(CLI::Range(1, 16384));
+  render->add_option("--exposure", ra.exposure, "PNG exposure in stops")->default_val(0.0f);
   CLI::App* reference =
       app.add_subcommand("reference", "Ground truth: the unbiased path tracer, split into terms");
   add_trace_options(reference, ref_args, "reference");
@@ -263,6 +339,12 @@ int main(int argc, char** argv) {
       app.add_subcommand("compare", "relMSE and RMSE of an image against a reference");
   compare->add_option("image", cmp_a, "Image (EXR)")->required();
   compare->add_option("reference", cmp_b, "Reference (EXR)")->required();
+  std::string cmp_side;
+  float cmp_exposure = 0.0f;
+  compare->add_option("--side-by-side", cmp_side,
+                      "Also write a PNG: image, reference and a per-pixel error heat map");
+  compare->add_option("--exposure", cmp_exposure, "Exposure of the side-by-side PNG, in stops")
+      ->default_val(0.0f);
   CLI::App* devices = app.add_subcommand("devices", "List the OpenCL and Vulkan devices");
 
   try {
@@ -271,11 +353,12 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
-    if (*reference) return run_trace(ref_args, c, false);
-    if (*compare) return run_compare(cmp_a, cmp_b);
+    if (*reference) return run_trace(ref_args, c);
+    if (*compare) return run_compare(cmp_a, cmp_b, cmp_side, cmp_exposure);
     if (*photons) return run_photons(ph, c);
     if (*devices) return run_devices(c);
-    return run_trace(render_args, c, true);  // 'render', or no subcommand at all
+    (void)render;
+    return run_render(ra, c);  // 'render', or no subcommand at all
   } catch (const rg::Error& e) {
     std::fprintf(stderr, "rastergi: error: %s\n", e.what());
     return 1;

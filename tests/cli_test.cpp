@@ -83,11 +83,18 @@ TEST_F(Cli, GoodSceneRendersAndCompares) {
   EXPECT_NE(c.out.find("relMSE 0 "), std::string::npos) << c.out;
 }
 
-TEST_F(Cli, DefaultRenderSaysItIsThePathTracer) {
-  Result r = run("render -o " + path("out") + " --spp 1 --width 32 --height 32");
+// The default render: every term's image, the stage table, and the provisional
+// indirect term named as such.
+TEST_F(Cli, DefaultRenderWritesTermsAndStageTimes) {
+  Result r = run("render -o " + path("out") +
+                 " --spp 1 --width 32 --height 32 --photons 10000 --light-samples 4");
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(r.out.find("reference path tracer"), std::string::npos) << r.out;
-  EXPECT_TRUE(fs::exists(dir_ / "out" / "total.png"));
+  for (const char* f : {"total.png", "total.exr", "emitted.exr", "direct.exr", "caustic.exr",
+                        "indirect_provisional.exr", "render.json"})
+    EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
+  for (const char* stage : {"G-buffer", "gather points", "direct light", "caustics", "composite"})
+    EXPECT_NE(r.out.find(stage), std::string::npos) << stage << "\n" << r.out;
+  EXPECT_NE(r.out.find("provisional"), std::string::npos) << r.out;
 }
 
 TEST_F(Cli, MissingSceneFile) {

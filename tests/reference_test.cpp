@@ -5,7 +5,9 @@
 
 #include <cmath>
 
+#include "cl/photon_types.h"
 #include "cl_context.h"
+#include "embedded_files.h"
 #include "image.h"
 #include "metrics.h"
 #include "reference.h"
@@ -131,10 +133,10 @@ TEST(ClDevice, SharedStructLayoutsMatchTheDevice) {
   ClContext cl;
   ClProgram p = cl.build("layout_probe.cl");
   ClKernel k = make_kernel(p, "layout_probe");
-  ClMem out = cl.buffer(8 * sizeof(int), CL_MEM_WRITE_ONLY);
+  ClMem out = cl.buffer(16 * sizeof(int), CL_MEM_WRITE_ONLY);
   set_args(k, out);
   cl.run(k, 1);
-  int s[8];
+  int s[16];
   cl.read(out, s, sizeof s);
   EXPECT_EQ(s[0], int(sizeof(RgTriangle)));
   EXPECT_EQ(s[1], int(sizeof(RgMaterial)));
@@ -144,6 +146,28 @@ TEST(ClDevice, SharedStructLayoutsMatchTheDevice) {
   EXPECT_EQ(s[5], int(sizeof(RgTraceParams)));
   EXPECT_EQ(s[6], int(sizeof(RgRay)));
   EXPECT_EQ(s[7], int(sizeof(RgHit)));
+  EXPECT_EQ(s[8], int(sizeof(RgGatherPoint)));
+  EXPECT_EQ(s[9], int(sizeof(RgLightSample)));
+  EXPECT_EQ(s[10], int(sizeof(RgPrimaryHit)));
+  EXPECT_EQ(s[11], int(sizeof(RgGatherParams)));
+  EXPECT_EQ(s[12], int(sizeof(RgPhoton)));
+  EXPECT_EQ(s[13], int(sizeof(RgQuery)));
+  EXPECT_EQ(s[14], int(sizeof(RgDensityParams)));
+  EXPECT_EQ(s[15], int(sizeof(RgSurfaceHit)));
+}
+
+// Every embedded kernel file compiles (headers are compiled through their users).
+TEST(ClDevice, EveryKernelFileBuilds) {
+  ClContext cl;
+  int built = 0;
+  for (const EmbeddedFile& f : embedded_files()) {
+    const std::string path = f.path;
+    if (path.rfind("cl/", 0) != 0 || path.size() < 4 || path.substr(path.size() - 3) != ".cl")
+      continue;
+    EXPECT_NO_THROW(cl.build(path.substr(3))) << path;
+    ++built;
+  }
+  EXPECT_GE(built, 8);
 }
 
 TEST(ClDevice, KernelBuildFailureNamesFileAndShowsLog) {

@@ -1,0 +1,148 @@
+/* Gather points from the G-buffer. A texel that sees a diffuse surface is a gather
+ * point as it is; one that sees a mirror or glass follows the specular chain by ray
+ * tracing, branching deterministically at glass (reflection and refraction, each with
+ * its Fresnel weight; total internal reflection) and cutting branches by weight and
+ * depth, so specular pixels carry no sampling noise. Emission met on the way (and on
+ * the first surface) is the emitted term, summed per texel.
+ *
+ * Two launches over the same texels: gather_count counts each texel's points, the host
+ * turns the counts into offsets, and gather_write writes them there, so the output's
+ * order (and every sum over it) is the same on every run. */
+#include "bvh_traverse.h"
+#include "sampling.h"
+#include "shared_types.h"
+#include "surface.h"
+
+#define RG_CHAIN_STACK 32
+
+typedef struct {
+  float3 org, dir, w;
+  int depth;
+} Branch;
+
+typedef struct {
+  Bvh bvh;
+  __global const int* prim_index;   /* BVH order -> scene order */
+  __global const int* scene_to_bvh; /* scene order -> BVH order */
+  __global const int* tri_material; /* BVH order */
+  __global const RgMaterial* materials;
+} GatherScene;
+
+/* The gather point for diffuse surface `sf` on BVH triangle `tri`. */
+inline void emit_point(const GatherScene* s, int tri, float b1, float b2, const Surface* sf,
+                       float3 w, int pixel, __global const RgMaterial* m,
+                       __global RgGatherPoint* out) {
+  RgGatherPoint g;
+  vstore3(sf->p, 0, g.pos);
+  g.pixel = pixel;
+  vstore3(sf->n, 0, g.normal);
+  g.triangle = s->prim_index[tri];
+  vstore3(w, 0, g.weight);
+  g.b1 = b1;
+  vstore3(mat_color(m), 0, g.albedo);
+  g.b2 = b2;
+  *out = g;
+}
+
+/* Walks one texel's chain. With out == 0 it only counts; else it writes its points to
+ * out[0..]. Returns the count; adds the emission seen to *emitted. */
+inline uint walk_texel(const GatherScene* s, __constant const RgCamera* cam,
+                       __constant const RgGatherParams* prm, RgPrimaryHit hit, float2 jitter,
+                       int pixel, __global RgGatherPoint* out, float3* emitted) {
+  *emitted = (float3)(0.0f);
+  if (hit.triangle == RG_NO_TRIANGLE) return 0;
+  const int px = pixel % cam->width, py = pixel / cam->width;
+  const float fu = ((float)px + jitter.x) / (float)cam->width;
+  const float fv = ((float)py + jitter.y) / (float)cam->height;
+  float3 dir = normalize(vload3(0, cam->forward) + (2.0f * fu - 1.0f) * vload3(0, cam->right) +
+                         (1.0f - 2.0f * fv) * vload3(0, cam->up));
+  const float inv_spp = 1.0f / (float)prm->spp;
+  Branch stack[RG_CHAIN_STACK];
+  int sp = 0;
+  uint count = 0;
+  /* The first surface comes from the G-buffer; later ones from the BVH. */
+  int tri = s->scene_to_bvh[hit.triangle];
+  float b1 = hit.b1, b2 = hit.b2;
+  float3 w = (float3)(inv_spp);
+  int depth = 0;
+  for (;;) {
+    __global const RgTriangle* T = s->bvh.tris + tri;
+    const Surface sf = surface_at(T, b1, b2, dir);
+    __global const RgMaterial* m = s->materials + s->tri_material[tri];
+    if (sf.cos_in > 0.0f) *emitted += w * mat_emission(m);
+    if (m->type == RG_MAT_DIFFUSE) {
+      if (out) emit_point(s, tri, b1, b2, &sf, w, pixel, m, out + count);
+      ++count;
+    } else if (depth < (int)prm->max_depth) {
+      float3 dirs[2], ws[2];
+      const int nb = specular_branches(m, &sf, dir, dirs, ws);
+      for (int b = nb - 1; b >= 0; --b) {
+        const float3 wb = w * ws[b];
+        if (fmax(wb.x, fmax(wb.y, wb.z)) < prm->min_weight * inv_spp) continue;
+        if (sp == RG_CHAIN_STACK) continue; /* unreachable for max_depth < 32 */
+        stack[sp].org = offset_origin(sf.p, sf.ng, dirs[b], prm->ray_epsilon);
+        stack[sp].dir = dirs[b];
+        stack[sp].w = wb;
+        stack[sp].depth = depth + 1;
+        ++sp;
+      }
+    }
+    /* Next branch: trace it to its surface. */
+    bool found = false;
+    while (sp > 0 && !found) {
+      --sp;
+      const Branch br = stack[sp];
+      RayPre r = ray_pre(br.org, br.dir);
+      int t;
+      float u, v;
+      if (bvh_closest(s->bvh, &r, 0.0f, INFINITY, &t, &u, &v) < 0.0f) continue;
+      tri = t;
+      b1 = u;
+      b2 = v;
+      dir = br.dir;
+      w = br.w;
+      depth = br.depth;
+      found = true;
+    }
+    if (!found) break;
+  }
+  return count;
+}
+
+#define GATHER_KERNEL_ARGS                                                    \
+  __global const RgTriangle *tris, __global const RgBvhNode *nodes,           \
+      __global const int *prim_index, __global const int *scene_to_bvh,       \
+      __global const int *tri_material, __global const RgMaterial *materials, \
+      __constant const RgCamera *cam, __constant const RgGatherParams *prm,   \
+      __global const RgPrimaryHit *texels, __global const float2 *jitter
+
+#define GATHER_SCENE_INIT        \
+  GatherScene s;                 \
+  s.bvh.nodes = nodes;           \
+  s.bvh.tris = tris;             \
+  s.prim_index = prim_index;     \
+  s.scene_to_bvh = scene_to_bvh; \
+  s.tri_material = tri_material; \
+  s.materials = materials;
+
+/* Texel id = sample * (width * height) + pixel: one G-buffer pass after another. */
+__kernel void gather_count(GATHER_KERNEL_ARGS, __global uint* counts) {
+  const uint id = get_global_id(0);
+  const uint pixels = prm->width * prm->height;
+  if (id >= pixels * prm->spp) return;
+  GATHER_SCENE_INIT
+  float3 e;
+  counts[id] = walk_texel(&s, cam, prm, texels[id], jitter[id / pixels], (int)(id % pixels), 0, &e);
+}
+
+__kernel void gather_write(GATHER_KERNEL_ARGS, __global const uint* offsets,
+                           __global RgGatherPoint* out, __global float4* emitted) {
+  const uint id = get_global_id(0);
+  const uint pixels = prm->width * prm->height;
+  if (id >= pixels * prm->spp) return;
+  GATHER_SCENE_INIT
+  float3 e;
+  walk_texel(&s, cam, prm, texels[id], jitter[id / pixels], (int)(id % pixels), out + offsets[id],
+             &e);
+  emitted[id] = (float4)(e, 0.0f);
+}

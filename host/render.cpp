@@ -1,0 +1,218 @@
+// The render's stages in order, each timed on the host and device clocks, and the
+// composite of the four terms.
+#include "render.h"
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "cl_scene.h"
+#include "direct_light.h"
+#include "error.h"
+#include "gbuffer_pass.h"
+#include "irradiance_lattice.h"
+#include "kd_tree.h"
+#include "light_samples.h"
+#include "photon_density.h"
+#include "progress.h"
+#include "reference.h"
+
+namespace rg {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+class StageClock {
+ public:
+  explicit StageClock(std::vector<StageTime>& out, bool verbose) : out_(out), verbose_(verbose) {}
+  void begin(const std::string& name) {
+    name_ = name;
+    if (verbose_) std::fprintf(stderr, "rastergi: %s ...\n", name.c_str());
+    t0_ = Clock::now();
+  }
+  void end(double device_seconds) {
+    out_.push_back(
+        {name_, std::chrono::duration<double>(Clock::now() - t0_).count(), device_seconds});
+  }
+
+ private:
+  std::vector<StageTime>& out_;
+  bool verbose_;
+  std::string name_;
+  Clock::time_point t0_;
+};
+
+std::vector<RgQuery> queries_of(const std::vector<RgGatherPoint>& pts) {
+  std::vector<RgQuery> q(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      q[i].pos[c] = pts[i].pos[c];
+      q[i].normal[c] = pts[i].normal[c];
+    }
+  }
+  return q;
+}
+
+// Adds weight * albedo / pi * E of every gather point to its pixel.
+void splat(Image& img, const std::vector<RgGatherPoint>& pts, const std::vector<float>& e) {
+  const float inv_pi = std::numbers::inv_pi_v<float>;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const RgGatherPoint& g = pts[i];
+    float* px = img.rgb.data() + 3 * static_cast<std::size_t>(g.pixel);
+    for (int c = 0; c < 3; ++c) px[c] += g.weight[c] * g.albedo[c] * inv_pi * e[3 * i + c];
+  }
+}
+
+}  // namespace
+
+RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
+                    const RenderOptions& o) {
+  const auto start = Clock::now();
+  const int w = o.width ? o.width : scene.settings.width;
+  const int h = o.height ? o.height : scene.settings.height;
+  if (w < 1 || h < 1) throw Error("image size must be at least 1x1");
+  if (o.spp < 1) throw Error("--spp must be at least 1");
+  RenderResult r;
+  for (Image& t : r.terms) t = Image(w, h);
+  StageClock clock(r.stages, o.progress);
+
+  clock.begin("scene upload");
+  ClScene cs(cl, scene);
+  clock.end(0.0);
+
+  clock.begin("photon maps");
+  PhotonSettings ps = o.photons;
+  ps.seed = o.seed;
+  PhotonMaps maps = trace_photon_maps(cl, cs, scene, ps);
+  // The provisional indirect term's map: the photons whose previous vertex was
+  // diffuse. Those from the light are the direct term and those from a mirror or glass
+  // the caustic term; counting them here would count them twice.
+  std::vector<RgPhoton> indirect;
+  for (const RgPhoton& p : maps.global)
+    if (p.prev == RG_PREV_DIFFUSE) indirect.push_back(p);
+  build_kd_tree(indirect);
+  const std::vector<RgTriangle> surfaces = diffuse_triangles(scene);
+  PhotonDensity indirect_map(cl, indirect, surfaces);
+  r.global_photons = maps.global.size();
+  r.caustic_photons = maps.caustic.size();
+  r.indirect_photons = indirect.size();
+  clock.end(maps.global_stats.trace_seconds + maps.caustic_stats.trace_seconds);
+
+  clock.begin("G-buffer");
+  const std::vector<float> jitter = pixel_jitter(o.spp, o.seed);
+  std::vector<RgPrimaryHit> texels;
+  double gbuf_dev = 0.0;
+  {
+    vk::GBufferPass gbuf(vk, scene.triangles);
+    const RgCamera cam = make_camera(scene.camera, w, h);
+    texels.reserve(static_cast<std::size_t>(w) * h * o.spp);
+    for (unsigned s = 0; s < o.spp; ++s) {
+      const std::vector<vk::GBufferTexel> t = gbuf.render(cam, jitter[2 * s], jitter[2 * s + 1]);
+      for (const vk::GBufferTexel& x : t) texels.push_back({x.triangle, x.b1, x.b2, x.t});
+      gbuf_dev += gbuf.last_device_seconds();
+    }
+  }
+  clock.end(gbuf_dev);
+
+  clock.begin("gather points");
+  GatherSet gs = make_gather_points(cl, cs, scene, texels, jitter, w, h, o.gather);
+  r.terms[RG_TERM_EMITTED] = std::move(gs.emitted);
+  r.gather_points = gs.points.size();
+  clock.end(gs.count_seconds + gs.write_seconds);
+
+  clock.begin("direct light (shadow maps)");
+  const std::vector<RgLightSample> ls = light_samples(scene, cs.arrays, o.light_samples, o.seed);
+  r.light_samples = ls.size();
+  {
+    vk::DirectLightSettings dls;
+    dls.shadow_res = o.shadow_res;
+    vk::DirectLight direct(vk, scene.triangles, dls);
+    const std::vector<float> e = direct.irradiance(gs.points, ls);
+    splat(r.terms[RG_TERM_DIRECT], gs.points, e);
+    clock.end(direct.last_device_seconds());
+  }
+
+  const std::vector<RgQuery> queries = queries_of(gs.points);
+  clock.begin("caustics");
+  double caustic_dev = 0.0;
+  if (maps.has_caustic_map) {
+    PhotonDensity caustic_map(cl, maps.caustic, surfaces);
+    DensitySettings d;
+    d.k = o.k_caustic;
+    d.cone = true;
+    const float diag = glm::length(scene.bounds_max() - scene.bounds_min());
+    d.max_radius = 0.02f * diag;
+    DensityResult e = caustic_map.estimate(queries, d);
+    splat(r.terms[RG_TERM_CAUSTIC], gs.points, e.irradiance);
+    caustic_dev = e.kernel_seconds;
+  }
+  clock.end(caustic_dev);
+
+  clock.begin("indirect (provisional: photon map at the gather points)");
+  {
+    DensitySettings d;
+    d.k = o.k_indirect;
+    const float diag = glm::length(scene.bounds_max() - scene.bounds_min());
+    d.max_radius = 0.1f * diag;
+    DensityResult e = indirect_map.estimate(queries, d);
+    splat(r.terms[RG_TERM_INDIRECT], gs.points, e.irradiance);
+    clock.end(e.kernel_seconds);
+  }
+
+  clock.begin("composite");
+  r.total = Image(w, h);
+  for (const Image& t : r.terms)
+    for (std::size_t i = 0; i < t.rgb.size(); ++i) r.total.rgb[i] += t.rgb[i];
+  for (float v : r.total.rgb)
+    if (!std::isfinite(v)) throw Error("internal error: the render produced NaN or Inf");
+  clock.end(0.0);
+  r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return r;
+}
+
+void write_render(const std::string& dir, const Scene& scene, const RenderResult& r,
+                  const RenderOptions& o, const std::string& command, float exposure) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error(dir + ": cannot create output folder: " + ec.message());
+  Metadata meta = {{"scene", scene.name}, {"method", "rastergi render"}};
+  const char* files[RG_NUM_TERMS] = {"emitted", "direct", "caustic", "indirect_provisional"};
+  for (int t = 0; t < RG_NUM_TERMS; ++t) {
+    Metadata m = meta;
+    m["term"] = t == RG_TERM_INDIRECT
+                    ? "indirect (provisional: global photon map at the gather points)"
+                    : kTermNames[t];
+    write_exr(dir + "/" + files[t] + ".exr", r.terms[t], m);
+  }
+  meta["term"] = "total";
+  write_exr(dir + "/total.exr", r.total, meta);
+  write_png(dir + "/total.png", r.total, exposure);
+  nlohmann::json j;
+  j["scene"] = scene.name;
+  j["source"] = scene.source;
+  j["command"] = command;
+  j["resolution"] = {r.total.width, r.total.height};
+  j["spp"] = o.spp;
+  j["light_samples"] = r.light_samples;
+  j["shadow_res"] = o.shadow_res;
+  j["photons"] = {{"global_emitted", o.photons.global_photons},
+                  {"caustic_emitted", o.photons.caustic_photons},
+                  {"global_stored", r.global_photons},
+                  {"caustic_stored", r.caustic_photons},
+                  {"indirect_stored", r.indirect_photons}};
+  j["seed"] = o.seed;
+  j["gather_points"] = r.gather_points;
+  j["indirect"] = "provisional: global photon map (previous vertex diffuse) at the gather points";
+  j["seconds"] = r.seconds;
+  for (const StageTime& s : r.stages)
+    j["stages"].push_back(
+        {{"name", s.name}, {"host_seconds", s.host_seconds}, {"device_seconds", s.device_seconds}});
+  const std::string path = dir + "/render.json";
+  std::ofstream f(path);
+  f << j.dump(2) << "\n";
+  if (!f) throw Error(path + ": cannot write");
+}
+
+}  // namespace rg

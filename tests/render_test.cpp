@@ -1,0 +1,252 @@
+// The first full image against the stored references: the direct term from shadow
+// maps (and its trend in S), the emitted and caustic terms, exact darkness in a
+// sealed box, the contact edges of the Cornell blocks, and no NaN or validation
+// message anywhere.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <glm/glm.hpp>
+#include <sstream>
+
+#include "cl_context.h"
+#include "image.h"
+#include "metrics.h"
+#include "reference.h"
+#include "render.h"
+#include "test_scenes.h"
+#include "vk_context.h"
+
+namespace rg {
+namespace {
+
+Image ref_term(const std::string& scene, const char* term) {
+  return read_image(test::source_path("scenes/" + scene + "/reference/" + term + ".exr"));
+}
+
+RenderResult render_checked(const Scene& s, const RenderOptions& o) {
+  vk::Context vk({"", true});
+  ClContext cl;
+  RenderResult r = render(vk, cl, s, o);
+  EXPECT_EQ(vk.validation_message_count(), 0u);
+  for (const std::string& m : vk.validation_messages()) ADD_FAILURE() << m;
+  std::size_t bad = 0;
+  for (const Image& t : r.terms)
+    for (float v : t.rgb) bad += !std::isfinite(v) || v < 0.0f;
+  EXPECT_EQ(bad, 0u) << "NaN, Inf or negative values";
+  return r;
+}
+
+// Few photons where a test reads only terms the photon maps do not enter.
+RenderOptions few_photons() {
+  RenderOptions o;
+  o.photons.global_photons = 20000;
+  o.photons.caustic_photons = 20000;
+  return o;
+}
+
+// The direct term's error at S/4, S/2 and the default S: it falls as S doubles (the
+// error of the light sampling, seen as banding in the penumbrae), and at the default S
+// it is far below the bound (1e-4 measured; pixel sampling at 4 G-buffer passes is most
+// of what is left).
+TEST(Render, CornellBoxDirectMatchesReferenceAndFallsWithS) {
+  Scene s = load_scene(test::source_path("scenes/cornell-box"));
+  const Image ref = ref_term("cornell-box", "direct");
+  const unsigned S = RenderOptions().light_samples;
+  double prev = 1e30;
+  for (unsigned n : {S / 4, S / 2, S}) {
+    RenderOptions o = few_photons();
+    o.light_samples = n;
+    const double e = relmse(render_checked(s, o).terms[RG_TERM_DIRECT], ref);
+    std::printf("cornell-box direct, S = %u: relMSE %.3g\n", n, e);
+    EXPECT_LT(e, prev) << "S = " << n;
+    prev = e;
+  }
+  EXPECT_LT(prev, 0.002);
+}
+
+// The emitted term is exact wherever a pixel is all light or all not light (the
+// reference's emitted term has no noise there: every sample sees the same emitter);
+// over the whole image what is left is pixel sampling on the light's edges, which
+// falls as 1/spp (0.0063, 0.0036, 0.00075 at 1, 4, 16 spp on cornell-caustics).
+void expect_emitted_matches(const Image& x, const Image& ref, double whole_bound) {
+  std::size_t smooth = 0, off = 0;
+  for (int y = 1; y + 1 < ref.height; ++y)
+    for (int i = 1; i + 1 < ref.width; ++i) {
+      float lo = 1e30f, hi = -1e30f;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          lo = std::min(lo, ref.at(i + dx, y + dy)[0]);
+          hi = std::max(hi, ref.at(i + dx, y + dy)[0]);
+        }
+      if (hi - lo > 1e-3f * hi) continue;
+      ++smooth;
+      for (int c = 0; c < 3; ++c)
+        off += std::fabs(x.at(i, y)[c] - ref.at(i, y)[c]) > 1e-3f * ref.at(i, y)[c] + 1e-6f;
+    }
+  EXPECT_GT(smooth, std::size_t(ref.width) * ref.height / 2);
+  EXPECT_EQ(off, 0u) << "of " << smooth << " smooth pixels";
+  const double e = relmse(x, ref);
+  std::printf("emitted: relMSE %.3g over the image (bound %.3g)\n", e, whole_bound);
+  EXPECT_LT(e, whole_bound);
+}
+
+// Default settings on cornell-box: every term, and the total, against the reference.
+// The provisional indirect term (photon map at the gather point, k = 128) carries most
+// of the total's error: 0.0014 in its own term.
+TEST(Render, CornellBoxTermsMatchReference) {
+  Scene s = load_scene(test::source_path("scenes/cornell-box"));
+  RenderResult r = render_checked(s, RenderOptions());
+  expect_emitted_matches(r.terms[RG_TERM_EMITTED], ref_term("cornell-box", "emitted"), 0.0005);
+  for (float v : r.terms[RG_TERM_CAUSTIC].rgb) ASSERT_EQ(v, 0.0f);  // no mirror or glass
+  const double ed = relmse(r.terms[RG_TERM_DIRECT], ref_term("cornell-box", "direct"));
+  const double ei = relmse(r.terms[RG_TERM_INDIRECT], ref_term("cornell-box", "indirect"));
+  const double et = relmse(r.total, ref_term("cornell-box", "total"));
+  std::printf("cornell-box: direct %.3g, indirect (provisional) %.3g, total %.3g\n", ed, ei, et);
+  EXPECT_LT(ed, 0.002);
+  EXPECT_LT(ei, 0.005);
+  EXPECT_LT(et, 0.002);
+}
+
+// cornell-caustics: direct at the default S, emitted (light seen in the mirror and
+// through the glass, by deterministic specular chains), and the caustic term. The
+// caustic bound 0.002 is 4x the reference's own caustic noise (halves relMSE 5.4e-4)
+// and 3x what was measured (5.9e-4).
+TEST(Render, CornellCausticsTermsMatchReference) {
+  Scene s = load_scene(test::source_path("scenes/cornell-caustics"));
+  // Default photon counts: the caustic map also holds the global pass's photons from
+  // diffuse-then-specular paths (larger powers), so fewer global photons mean a noisier
+  // caustic term (0.0018 with 200k).
+  RenderResult r = render_checked(s, RenderOptions());
+  expect_emitted_matches(r.terms[RG_TERM_EMITTED], ref_term("cornell-caustics", "emitted"), 0.006);
+  const double ed = relmse(r.terms[RG_TERM_DIRECT], ref_term("cornell-caustics", "direct"));
+  const double ec = relmse(r.terms[RG_TERM_CAUSTIC], ref_term("cornell-caustics", "caustic"));
+  std::printf("cornell-caustics: direct %.3g, caustic %.3g\n", ed, ec);
+  EXPECT_LT(ed, 0.002);
+  EXPECT_LT(ec, 0.002);
+}
+
+// Where world point p lands in the image (pixel coordinates, y down).
+glm::vec2 project(const RgCamera& c, const glm::vec3& p) {
+  const glm::vec3 d = p - glm::vec3(c.eye[0], c.eye[1], c.eye[2]);
+  const glm::vec3 f(c.forward[0], c.forward[1], c.forward[2]),
+      r(c.right[0], c.right[1], c.right[2]), u(c.up[0], c.up[1], c.up[2]);
+  const float z = glm::dot(d, f);
+  const float su = glm::dot(d, r) / (glm::dot(r, r) * z),
+              sv = glm::dot(d, u) / (glm::dot(u, u) * z);
+  return {0.5f * (su + 1.0f) * float(c.width), 0.5f * (1.0f - sv) * float(c.height)};
+}
+
+// Profiles across the bottom edges of the Cornell blocks, where they stand on the
+// floor: the direct term on either side of each contact edge against the reference,
+// pixel by pixel. Light leaking under a block shows as a bright floor next to it, a
+// dark gap (too much bias) as a dark band along the edge, each of the order of the
+// floor's brightness. The bound, 4% of the brightest reference value in the profiles,
+// leaves room for the light sampling's banding at S = 256 (1.9% measured); the pixel
+// on the edge itself is left out (its error is pixel sampling: it is half floor, half
+// block).
+TEST(Render, BlockContactEdgesMatchReference) {
+  Scene s = load_scene(test::source_path("scenes/cornell-box"));
+  const Image ref = ref_term("cornell-box", "direct");
+  RenderOptions o = few_photons();
+  o.light_samples = 256;  // banding 1.9% of the peak here (5.7% at the default 64)
+  const Image x = render_checked(s, o).terms[RG_TERM_DIRECT];
+  const RgCamera cam = make_camera(s.camera, x.width, x.height);
+  // Bottom edges facing the camera: the tall block's front, the short block's front
+  // and left faces.
+  const glm::vec3 edges[3][2] = {
+      {{265, 0, 296}, {423, 0, 247}}, {{130, 0, 65}, {290, 0, 114}}, {{82, 0, 225}, {130, 0, 65}}};
+  // The scale: the brightest floor next to an edge in the reference.
+  float peak = 0.0f;
+  for (const auto& e : edges)
+    for (float t = 0.15f; t <= 0.86f; t += 0.1f) {
+      const glm::vec2 p = project(cam, e[0] + t * (e[1] - e[0]));
+      for (int dy = -6; dy <= 6; ++dy) peak = std::max(peak, ref.at(int(p.x), int(p.y) + dy)[0]);
+    }
+  double worst = 0.0;
+  int profiles = 0;
+  for (const auto& e : edges)
+    for (float t = 0.15f; t <= 0.86f; t += 0.1f) {
+      const glm::vec2 p = project(cam, e[0] + t * (e[1] - e[0]));
+      const int px = int(p.x), py = int(p.y);
+      for (int dy = -6; dy <= 6; ++dy) {
+        const float a = x.at(px, py + dy)[0], b = ref.at(px, py + dy)[0];
+        if (dy != 0) worst = std::max(worst, double(std::fabs(a - b)) / peak);
+      }
+      ++profiles;
+    }
+  std::printf("%d profiles, worst |ours - ref| / peak %.3f off the edge pixel\n", profiles, worst);
+  EXPECT_LT(worst, 0.04);
+}
+
+// An axis-aligned box's six faces as OBJ quads, facing in or out.
+std::string box_obj(const float lo[3], const float hi[3], bool inward, int& nv,
+                    bool open_top = false) {
+  std::ostringstream o;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      if (open_top && axis == 1 && side == 1) continue;
+      const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+      float q[4][3];
+      const int uv[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+      for (int k = 0; k < 4; ++k) {
+        q[k][axis] = side ? hi[axis] : lo[axis];
+        q[k][a] = uv[k][0] ? hi[a] : lo[a];
+        q[k][b] = uv[k][1] ? hi[b] : lo[b];
+      }
+      // (a, b, axis) is right-handed, so this order faces +axis; flip as needed.
+      const bool faces_plus = (side == 0) == inward;
+      for (int k = 0; k < 4; ++k) o << "v " << q[k][0] << " " << q[k][1] << " " << q[k][2] << "\n";
+      if (faces_plus)
+        o << "f " << nv + 1 << " " << nv + 2 << " " << nv + 3 << " " << nv + 4 << "\n";
+      else
+        o << "f " << nv + 4 << " " << nv + 3 << " " << nv + 2 << " " << nv + 1 << "\n";
+      nv += 4;
+    }
+  return o.str();
+}
+
+// A lit room with a sealed box inside it and the camera inside the sealed box: no
+// light can arrive, so every term must be exactly zero (the shadow test may not leak
+// at the box's inner edges and corners, the photon maps may not leak through its
+// walls). With the box's lid removed, the same render is not black: the check can fail.
+Scene sealed_scene(bool open_top) {
+  int nv = 0;
+  const float olo[3] = {-1, -1, -1}, ohi[3] = {1, 1, 1};
+  const float ilo[3] = {-0.5f, -0.9f, -0.5f}, ihi[3] = {0.5f, 0.4f, 0.5f};
+  std::string obj = "mtllib m.mtl\nusemtl white\n" + box_obj(olo, ohi, true, nv);
+  obj += "usemtl white\n" + box_obj(ilo, ihi, true, nv, open_top);
+  obj +=
+      "usemtl light\nv -0.3 0.95 -0.3\nv 0.3 0.95 -0.3\nv 0.3 0.95 0.3\nv -0.3 0.95 0.3\n"
+      "f " +
+      std::to_string(nv + 1) + " " + std::to_string(nv + 2) + " " + std::to_string(nv + 3) + " " +
+      std::to_string(nv + 4) + "\n";
+  test::MemoryFiles f;
+  f.files["s/s.obj"] = obj;
+  f.files["s/m.mtl"] = "newmtl white\nKd 0.7 0.7 0.7\nnewmtl light\nKd 0 0 0\nKe 10 10 10\n";
+  f.files["s/scene.json"] =
+      R"({"obj": "s.obj", "camera": {"eye": [0.2, -0.4, 0.3], "look_at": [-0.5, 0.4, -0.5],
+          "up": [0, 1, 0], "fov_y": 100}, "resolution": [96, 96]})";
+  return load_scene_from(f, "s/scene.json");
+}
+
+TEST(Render, SealedBoxIsExactlyBlack) {
+  RenderOptions o;
+  o.photons.global_photons = 200000;
+  RenderResult r = render_checked(sealed_scene(false), o);
+  ASSERT_GT(r.gather_points, 0u);
+  for (int t = 0; t < RG_NUM_TERMS; ++t) {
+    std::size_t lit = 0;
+    std::size_t first = 0;
+    for (std::size_t i = 0; i < r.terms[t].rgb.size(); ++i)
+      if (r.terms[t].rgb[i] != 0.0f && lit++ == 0) first = i / 3;
+    EXPECT_EQ(lit, 0u) << kTermNames[t] << ": first lit pixel " << first % 96 << "," << first / 96;
+  }
+  RenderResult open = render_checked(sealed_scene(true), o);
+  double direct = 0.0;
+  for (float v : open.terms[RG_TERM_DIRECT].rgb) direct += v;
+  EXPECT_GT(direct, 0.0);
+}
+
+}  // namespace
+}  // namespace rg
