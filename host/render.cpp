@@ -129,7 +129,10 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
     vk::DirectLightSettings dls;
     dls.shadow_res = o.shadow_res;
     vk::DirectLight direct(vk, scene.triangles, dls);
-    const std::vector<float> e = direct.irradiance(gs.points, ls);
+    Progress bar("shadow maps", static_cast<double>(ls.size()), o.progress);
+    const std::vector<float> e =
+        direct.irradiance(gs.points, ls, [&](uint32_t done, uint32_t) { bar.update(done); });
+    bar.finish();
     splat(r.terms[RG_TERM_DIRECT], gs.points, e);
     clock.end(direct.last_device_seconds());
   }

@@ -224,8 +224,9 @@ void DirectLight::ensure_maps(uint32_t samples) {
   });
 }
 
-std::vector<float> DirectLight::irradiance(const std::vector<RgGatherPoint>& points,
-                                           const std::vector<RgLightSample>& samples) {
+std::vector<float> DirectLight::irradiance(
+    const std::vector<RgGatherPoint>& points, const std::vector<RgLightSample>& samples,
+    const std::function<void(uint32_t, uint32_t)>& progress) {
   std::vector<float> out(points.size() * 3, 0.0f);
   device_seconds_ = 0.0;
   if (points.empty() || samples.empty()) return out;
@@ -314,6 +315,7 @@ std::vector<float> DirectLight::irradiance(const std::vector<RgGatherPoint>& poi
         [&](VkCommandBuffer cmd) { record_batch(cmd, samples, frames, first, count, chunks); });
     device_seconds_ =
         device_seconds_ < 0.0 || timer_.seconds() < 0.0 ? -1.0 : device_seconds_ + timer_.seconds();
+    if (progress) progress(first + count, num_samples);
   }
 
   for (const PointChunk& chunk : chunks) {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "cl/shared_types.h"
@@ -31,9 +32,11 @@ class DirectLight {
   // point, in the points' order. Each sample adds power * max(0, dot(n_l, w)) *
   // max(0, dot(n_x, -w)) / d^2 (cl/shared_types.h) where its shadow map shows x
   // visible; points behind the light's plane get nothing from it. Uses each point's
-  // pos and normal only.
+  // pos and normal only. `progress`, if set, hears (samples done, total) after each
+  // batch.
   std::vector<float> irradiance(const std::vector<RgGatherPoint>& points,
-                                const std::vector<RgLightSample>& samples);
+                                const std::vector<RgLightSample>& samples,
+                                const std::function<void(uint32_t, uint32_t)>& progress = nullptr);
 
   // Device time of the last irradiance() (timestamp queries, summed over its
   // submissions), or -1 where the queue has no timestamps.
