@@ -46,17 +46,23 @@ inline void emit_point(const GatherScene* s, int tri, float b1, float b2, const 
 
 /* Walks one texel's chain. With out == 0 it only counts; else it writes its points to
  * out[0..]. Returns the count; adds the emission seen to *emitted. */
+/* The camera ray through a sample (the RgCamera convention). */
+inline float3 camera_dir(__constant const RgCamera* cam, RgCameraSample cs) {
+  const int px = cs.pixel % cam->width, py = cs.pixel / cam->width;
+  const float fu = ((float)px + cs.jx) / (float)cam->width;
+  const float fv = ((float)py + cs.jy) / (float)cam->height;
+  return normalize(vload3(0, cam->forward) + (2.0f * fu - 1.0f) * vload3(0, cam->right) +
+                   (1.0f - 2.0f * fv) * vload3(0, cam->up));
+}
+
 inline uint walk_texel(const GatherScene* s, __constant const RgCamera* cam,
-                       __constant const RgGatherParams* prm, RgPrimaryHit hit, float2 jitter,
-                       int pixel, __global RgGatherPoint* out, float3* emitted) {
+                       __constant const RgGatherParams* prm, RgPrimaryHit hit, RgCameraSample cs,
+                       __global RgGatherPoint* out, float3* emitted) {
   *emitted = (float3)(0.0f);
   if (hit.triangle == RG_NO_TRIANGLE) return 0;
-  const int px = pixel % cam->width, py = pixel / cam->width;
-  const float fu = ((float)px + jitter.x) / (float)cam->width;
-  const float fv = ((float)py + jitter.y) / (float)cam->height;
-  float3 dir = normalize(vload3(0, cam->forward) + (2.0f * fu - 1.0f) * vload3(0, cam->right) +
-                         (1.0f - 2.0f * fv) * vload3(0, cam->up));
-  const float inv_spp = 1.0f / (float)prm->spp;
+  const int pixel = cs.pixel;
+  float3 dir = camera_dir(cam, cs);
+  const float inv_spp = cs.weight; /* the sample's share of its pixel */
   Branch stack[RG_CHAIN_STACK];
   int sp = 0;
   uint count = 0;
@@ -114,7 +120,7 @@ inline uint walk_texel(const GatherScene* s, __constant const RgCamera* cam,
       __global const int *prim_index, __global const int *scene_to_bvh,       \
       __global const int *tri_material, __global const RgMaterial *materials, \
       __constant const RgCamera *cam, __constant const RgGatherParams *prm,   \
-      __global const RgPrimaryHit *texels, __global const float2 *jitter
+      __global const RgPrimaryHit *texels, __global const RgCameraSample *samples
 
 #define GATHER_SCENE_INIT        \
   GatherScene s;                 \
@@ -125,24 +131,45 @@ inline uint walk_texel(const GatherScene* s, __constant const RgCamera* cam,
   s.tri_material = tri_material; \
   s.materials = materials;
 
-/* Texel id = sample * (width * height) + pixel: one G-buffer pass after another. */
+/* One work-item per camera sample: texels[id] is where samples[id] first hits. */
 __kernel void gather_count(GATHER_KERNEL_ARGS, __global uint* counts) {
   const uint id = get_global_id(0);
-  const uint pixels = prm->width * prm->height;
-  if (id >= pixels * prm->spp) return;
+  if (id >= prm->num_samples) return;
   GATHER_SCENE_INIT
   float3 e;
-  counts[id] = walk_texel(&s, cam, prm, texels[id], jitter[id / pixels], (int)(id % pixels), 0, &e);
+  counts[id] = walk_texel(&s, cam, prm, texels[id], samples[id], 0, &e);
 }
 
 __kernel void gather_write(GATHER_KERNEL_ARGS, __global const uint* offsets,
                            __global RgGatherPoint* out, __global float4* emitted) {
   const uint id = get_global_id(0);
-  const uint pixels = prm->width * prm->height;
-  if (id >= pixels * prm->spp) return;
+  if (id >= prm->num_samples) return;
   GATHER_SCENE_INIT
   float3 e;
-  walk_texel(&s, cam, prm, texels[id], jitter[id / pixels], (int)(id % pixels), out + offsets[id],
-             &e);
+  walk_texel(&s, cam, prm, texels[id], samples[id], out + offsets[id], &e);
   emitted[id] = (float4)(e, 0.0f);
+}
+
+/* The first surface of camera samples the G-buffer did not render (the extra samples
+ * of selective anti-aliasing), by ray tracing: the same RgPrimaryHit a texel holds. */
+__kernel void primary_hits(__global const RgTriangle* tris, __global const RgBvhNode* nodes,
+                           __global const int* prim_index, __constant const RgCamera* cam,
+                           __constant const RgGatherParams* prm,
+                           __global const RgCameraSample* samples, __global RgPrimaryHit* out) {
+  const uint id = get_global_id(0);
+  if (id >= prm->num_samples) return;
+  Bvh bvh;
+  bvh.nodes = nodes;
+  bvh.tris = tris;
+  const float3 org = vload3(0, cam->eye), dir = camera_dir(cam, samples[id]);
+  RayPre r = ray_pre(org, dir);
+  int tri;
+  float u, v;
+  const float t = bvh_closest(bvh, &r, 0.0f, INFINITY, &tri, &u, &v);
+  RgPrimaryHit h;
+  h.triangle = t < 0.0f ? RG_NO_TRIANGLE : (uint)prim_index[tri];
+  h.b1 = u;
+  h.b2 = v;
+  h.t = t;
+  out[id] = h;
 }

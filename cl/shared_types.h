@@ -136,18 +136,28 @@ typedef struct RgPrimaryHit {
   float t;         /* distance along the camera ray, or -1 */
 } RgPrimaryHit;
 
+/* Where a camera sample is: its pixel, its sub-pixel position and its share of the
+ * pixel (1 / the pixel's sample count). One per G-buffer texel and per extra
+ * anti-aliasing sample. */
+typedef struct RgCameraSample {
+  rg_i32 pixel; /* y * width + x */
+  float jx, jy; /* in [0, 1) */
+  float weight;
+} RgCameraSample;
+
 /* Settings of the gather-point kernels (cl/gather_points.cl). */
 typedef struct RgGatherParams {
   rg_u32 width, height;
-  rg_u32 spp;       /* G-buffer passes, each with its own sub-pixel jitter */
-  rg_u32 max_depth; /* specular bounces along a chain */
-  float min_weight; /* a branch whose largest weight component falls below this is cut */
+  rg_u32 num_samples; /* camera samples (texels) in this launch */
+  rg_u32 max_depth;   /* specular bounces along a chain */
+  float min_weight;   /* a branch whose largest weight component falls below this is cut */
   float ray_epsilon;
   rg_u32 pad0, pad1;
 } RgGatherParams;
 
 #ifndef __OPENCL_C_VERSION__
 static_assert(sizeof(RgPrimaryHit) == 16);
+static_assert(sizeof(RgCameraSample) == 16);
 static_assert(sizeof(RgGatherParams) == 32);
 static_assert(sizeof(RgGatherPoint) == 64);
 static_assert(sizeof(RgLightSample) == 48);

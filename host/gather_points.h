@@ -23,12 +23,18 @@ struct GatherSet {
   double count_seconds = 0.0, write_seconds = 0.0;  // device time of the two launches
 };
 
-// `texels` holds spp G-buffer passes one after another (texel = sample * w * h +
-// pixel); `jitter` the sub-pixel offset of each pass (2 floats a pass, in [0, 1)).
+// texels[i] is the first surface camera sample samples[i] sees (from the G-buffer or
+// from primary_hits); a pixel's samples' weights sum to 1.
 GatherSet make_gather_points(const ClContext& cl, const ClScene& cs, const Scene& scene,
                              const std::vector<RgPrimaryHit>& texels,
-                             const std::vector<float>& jitter, int width, int height,
+                             const std::vector<RgCameraSample>& samples, int width, int height,
                              const GatherSettings& settings);
+
+// The first surface of each camera sample by ray tracing in OpenCL: what a G-buffer
+// texel holds, for samples no G-buffer pass rendered (selective anti-aliasing).
+std::vector<RgPrimaryHit> primary_hits(const ClContext& cl, const ClScene& cs, const Scene& scene,
+                                       const std::vector<RgCameraSample>& samples, int width,
+                                       int height, double* seconds = nullptr);
 
 // The sub-pixel offsets of spp passes: a rotated R2 sequence (well spread for any
 // count), rotated by `seed`.

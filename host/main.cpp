@@ -122,7 +122,8 @@ std::string render_command(const RenderArgs& a, const rg::Scene& scene) {
          std::to_string(o.photons.global_photons) + " --caustic-photons " +
          std::to_string(o.photons.caustic_photons) + " --light-samples " +
          std::to_string(o.light_samples) + " --shadow-res " + std::to_string(o.shadow_res) +
-         " --spp " + std::to_string(o.spp) + " --seed " + std::to_string(o.seed) +
+         " --spp " + std::to_string(o.spp) + " --aa-samples " + std::to_string(o.aa.extra) +
+         (o.serial ? " --serial" : "") + " --seed " + std::to_string(o.seed) +
          (o.width ? " --width " + std::to_string(o.width) : std::string()) +
          (o.height ? " --height " + std::to_string(o.height) : std::string());
 }
@@ -146,9 +147,10 @@ int run_render(const RenderArgs& a, const Common& c) {
   }
   std::fprintf(stderr, "%-56s %10.3f\n", "total (wall)", r.seconds);
   std::printf(
-      "%s: %dx%d, %u spp, %zu gather points, %zu light samples, %zu+%zu photons stored; %.2f s\n",
-      scene.name.c_str(), r.total.width, r.total.height, o.spp, r.gather_points, r.light_samples,
-      r.global_photons, r.caustic_photons, r.seconds);
+      "%s: %dx%d, %u spp + %u in %zu anti-aliased pixels, %zu gather points, %zu light samples, "
+      "%zu+%zu photons stored; %.2f s\n",
+      scene.name.c_str(), r.total.width, r.total.height, o.spp, o.aa.extra, r.aa_pixels,
+      r.gather_points, r.light_samples, r.global_photons, r.caustic_photons, r.seconds);
   std::printf(
       "wrote %s/{total.exr,total.png,emitted.exr,direct.exr,caustic.exr,"
       "indirect_provisional.exr,render.json} (indirect: provisional, from the photon map)\n",
@@ -287,6 +289,14 @@ int main(int argc, char** argv) {
   render->add_option("--spp", ra.opt.spp, "G-buffer samples (sub-pixel positions) per pixel")
       ->default_val(ra.opt.spp)
       ->check(CLI::Range(1u, 1024u));
+  render
+      ->add_option("--aa-samples", ra.opt.aa.extra,
+                   "Extra samples in each pixel with a G-buffer discontinuity or a mirror/glass "
+                   "surface (selective anti-aliasing; 0: off)")
+      ->default_val(ra.opt.aa.extra)
+      ->check(CLI::Range(0u, 1024u));
+  render->add_flag("--serial", ra.opt.serial,
+                   "Run the caustic estimate after the Vulkan passes, not beside them");
   render->add_option("--seed", ra.opt.seed, "Random seed")->default_val(ra.opt.seed);
   render->add_option("--width", ra.opt.width, "Image width (default: the scene's)")
       ->check(CLI::Range(1, 16384));

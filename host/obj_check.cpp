@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cfloat>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <set>
 #include <sstream>
@@ -30,6 +32,15 @@ void for_each_line(const std::string& text, const std::string& file, F&& f) {
   while (std::getline(in, line)) {
     ++n;
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    // tinyobjloader also ends a line at a lone '\r' or a NUL and splits only at spaces
+    // and tabs, so a file with other control characters would not parse the way it
+    // was checked (a "v\v1 2 3" it skips, a "# \rv 1 2 3" it reads).
+    for (char ch : line)
+      if (static_cast<unsigned char>(ch) < 0x20 && ch != '\t') {
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "0x%02x", static_cast<unsigned char>(ch));
+        error_at(file, n, std::string("control character ") + hex + " (use spaces or tabs)");
+      }
     if (auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
     if (!line.empty() && line.back() == '\\')
       error_at(file, n, "line continuations ('\\') are not supported");
@@ -47,6 +58,9 @@ double number(const std::string& tok, const std::string& file, long line, const 
     error_at(file, line, std::string("malformed ") + what + " '" + tok + "': not a number");
   if (!std::isfinite(v) || errno == ERANGE)
     error_at(file, line, std::string(what) + " '" + tok + "' is not a finite number");
+  // tinyobjloader stores floats: a larger double would become infinite.
+  if (std::fabs(v) > static_cast<double>(FLT_MAX))
+    error_at(file, line, std::string(what) + " '" + tok + "' is out of range for a float");
   return v;
 }
 

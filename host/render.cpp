@@ -3,10 +3,12 @@
 #include "render.h"
 
 #include <chrono>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <thread>
 
 #include "cl_scene.h"
 #include "direct_light.h"
@@ -18,6 +20,7 @@
 #include "photon_density.h"
 #include "progress.h"
 #include "reference.h"
+#include "selective_aa.h"
 
 namespace rg {
 namespace {
@@ -101,7 +104,11 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   clock.end(maps.global_stats.trace_seconds + maps.caustic_stats.trace_seconds);
 
   clock.begin("G-buffer");
-  const std::vector<float> jitter = pixel_jitter(o.spp, o.seed);
+  // The passes' sub-pixel positions and, after them in the same sequence, the extra
+  // samples of the pixels that alias: together a well-spread set in those pixels.
+  const std::vector<float> all_jitter = pixel_jitter(o.spp + o.aa.extra, o.seed);
+  const std::vector<float> jitter(all_jitter.begin(), all_jitter.begin() + 2 * o.spp);
+  const std::vector<float> extra_jitter(all_jitter.begin() + 2 * o.spp, all_jitter.end());
   std::vector<RgPrimaryHit> texels;
   double gbuf_dev = 0.0;
   {
@@ -116,11 +123,59 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   }
   clock.end(gbuf_dev);
 
+  clock.begin("selective AA");
+  const std::vector<std::uint8_t> mask = discontinuity_mask(
+      scene, std::vector<RgPrimaryHit>(texels.begin(), texels.begin() + std::ptrdiff_t(w) * h), w,
+      h, o.aa);
+  const std::vector<RgCameraSample> samples = camera_samples(jitter, extra_jitter, mask, w, h);
+  double aa_dev = 0.0;
+  {
+    const std::vector<RgCameraSample> extra(samples.begin() + std::ptrdiff_t(texels.size()),
+                                            samples.end());
+    const std::vector<RgPrimaryHit> hits = primary_hits(cl, cs, scene, extra, w, h, &aa_dev);
+    texels.insert(texels.end(), hits.begin(), hits.end());
+  }
+  for (std::uint8_t m : mask) r.aa_pixels += m;
+  r.aa_mask = mask;
+  clock.end(aa_dev);
+
   clock.begin("gather points");
-  GatherSet gs = make_gather_points(cl, cs, scene, texels, jitter, w, h, o.gather);
+  GatherSet gs = make_gather_points(cl, cs, scene, texels, samples, w, h, o.gather);
   r.terms[RG_TERM_EMITTED] = std::move(gs.emitted);
   r.gather_points = gs.points.size();
   clock.end(gs.count_seconds + gs.write_seconds);
+  const std::vector<RgQuery> queries = queries_of(gs.points);
+
+  // Caustics on their own thread and OpenCL context (so their own queue) while Vulkan
+  // renders the direct light; joined before the composite. --serial runs it after.
+  std::vector<float> caustic_e;
+  double caustic_dev = 0.0;
+  StageTime caustic_time{"caustics", 0.0, 0.0};
+  std::exception_ptr caustic_error;
+  auto caustics = [&] {
+    try {
+      const auto t0 = Clock::now();
+      if (maps.has_caustic_map) {
+        ClContext ccl(
+            ClOptions{std::to_string(cl.info().platform) + ":" + std::to_string(cl.info().device)});
+        PhotonDensity caustic_map(ccl, maps.caustic, surfaces);
+        DensitySettings d;
+        d.k = o.k_caustic;
+        d.cone = true;
+        d.max_radius = 0.02f * glm::length(scene.bounds_max() - scene.bounds_min());
+        DensityResult e = caustic_map.estimate(queries, d);
+        caustic_e = std::move(e.irradiance);
+        caustic_dev = e.kernel_seconds;
+      }
+      caustic_time.host_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+      caustic_time.device_seconds = caustic_dev;
+    } catch (...) {
+      caustic_error = std::current_exception();
+    }
+  };
+  const auto overlap_start = Clock::now();
+  std::thread caustic_thread;
+  if (!o.serial) caustic_thread = std::thread(caustics);
 
   clock.begin("direct light (shadow maps)");
   const std::vector<RgLightSample> ls = light_samples(scene, cs.arrays, o.light_samples, o.seed);
@@ -137,22 +192,6 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
     clock.end(direct.last_device_seconds());
   }
 
-  const std::vector<RgQuery> queries = queries_of(gs.points);
-  clock.begin("caustics");
-  double caustic_dev = 0.0;
-  if (maps.has_caustic_map) {
-    PhotonDensity caustic_map(cl, maps.caustic, surfaces);
-    DensitySettings d;
-    d.k = o.k_caustic;
-    d.cone = true;
-    const float diag = glm::length(scene.bounds_max() - scene.bounds_min());
-    d.max_radius = 0.02f * diag;
-    DensityResult e = caustic_map.estimate(queries, d);
-    splat(r.terms[RG_TERM_CAUSTIC], gs.points, e.irradiance);
-    caustic_dev = e.kernel_seconds;
-  }
-  clock.end(caustic_dev);
-
   clock.begin("indirect (provisional: photon map at the gather points)");
   {
     DensitySettings d;
@@ -163,6 +202,16 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
     splat(r.terms[RG_TERM_INDIRECT], gs.points, e.irradiance);
     clock.end(e.kernel_seconds);
   }
+
+  if (o.serial) {
+    caustics();
+  } else {
+    caustic_thread.join();
+  }
+  r.overlap_seconds = std::chrono::duration<double>(Clock::now() - overlap_start).count();
+  if (caustic_error) std::rethrow_exception(caustic_error);
+  if (!caustic_e.empty()) splat(r.terms[RG_TERM_CAUSTIC], gs.points, caustic_e);
+  r.stages.push_back(caustic_time);
 
   clock.begin("composite");
   r.total = Image(w, h);

@@ -15,19 +15,22 @@
 #include "image.h"
 #include "photon_map.h"
 #include "scene.h"
+#include "selective_aa.h"
 #include "vk_context.h"
 
 namespace rg {
 
 struct RenderOptions {
   int width = 0, height = 0;    // 0: the scene's
-  unsigned spp = 4;             // G-buffer passes (sub-pixel positions) per pixel
+  unsigned spp = 1;             // G-buffer passes (sub-pixel positions) per pixel
   unsigned light_samples = 64;  // relMSE of direct ~1e-4 on both Cornell scenes (note)
   unsigned shadow_res = 512;    // per cube face
   PhotonSettings photons;       // global and caustic photon counts, seed
   unsigned k_caustic = 64, k_indirect = 128;
   GatherSettings gather;
+  AaSettings aa;
   unsigned seed = 1;
+  bool serial = false;  // caustics after the Vulkan passes instead of beside them
   bool progress = false;
 };
 
@@ -41,7 +44,9 @@ struct RenderResult {
   std::array<Image, RG_NUM_TERMS> terms;  // emitted, direct, caustic, indirect (provisional)
   Image total;
   std::vector<StageTime> stages;
-  std::size_t gather_points = 0, light_samples = 0;
+  std::size_t gather_points = 0, light_samples = 0, aa_pixels = 0;
+  std::vector<std::uint8_t> aa_mask;  // the pixels selective AA gave extra samples
+  double overlap_seconds = 0.0;       // wall time from the caustics' start to both finishing
   std::size_t global_photons = 0, caustic_photons = 0, indirect_photons = 0;
   double seconds = 0.0;  // wall time of the whole render
 };

@@ -107,7 +107,9 @@ void parse_json(const std::string& text, const std::string& file, Scene& scene,
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error for bad syntax, but also out_of_range for a number that overflows a
+    // double (e.g. 1e400): both are the input's fault.
     std::string what = e.what();
     if (auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
     error_at(file, 0, "invalid JSON: " + what);
@@ -277,12 +279,24 @@ Scene load_scene_from(const SceneFiles& files, const std::string& json_path) {
       glm::vec3 v[3];
       for (int k = 0; k < 3; ++k) {
         int vi = mesh.indices[3 * f + k].vertex_index;
+        // check_obj_text checked every index; this guards against tinyobjloader
+        // reading the text differently.
+        if (vi < 0 || 3 * static_cast<std::size_t>(vi) + 2 >= attrib.vertices.size())
+          error_at(obj_path, 0,
+                   "object '" + shape.name + "': face vertex index " + std::to_string(vi + 1) +
+                       " out of range (tinyobjloader read " +
+                       std::to_string(attrib.vertices.size() / 3) + " vertices)");
         for (int c = 0; c < 3; ++c) v[k][c] = attrib.vertices[3 * vi + c];
       }
-      if (glm::length(glm::cross(v[1] - v[0], v[2] - v[0])) == 0.0f) {
+      const float area2 = glm::length(glm::cross(v[1] - v[0], v[2] - v[0]));
+      if (area2 == 0.0f) {
         ++degenerate;  // zero area: no ray can hit it and no light leaves it
         continue;
       }
+      if (!std::isfinite(area2))
+        error_at(obj_path, 0,
+                 "object '" + shape.name +
+                     "': a triangle's area overflows a float (coordinates too large)");
       for (int c = 0; c < 3; ++c) {
         t.v0[c] = v[0][c];
         t.v1[c] = v[1][c];

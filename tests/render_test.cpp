@@ -150,6 +150,7 @@ TEST(Render, BlockContactEdgesMatchReference) {
   const Image ref = ref_term("cornell-box", "direct");
   RenderOptions o = few_photons();
   o.light_samples = 256;  // banding 1.9% of the peak here (5.7% at the default 64)
+  o.spp = 4;              // every pixel area-sampled: this test is about the shadow test
   const Image x = render_checked(s, o).terms[RG_TERM_DIRECT];
   const RgCamera cam = make_camera(s.camera, x.width, x.height);
   // Bottom edges facing the camera: the tall block's front, the short block's front
@@ -177,6 +178,45 @@ TEST(Render, BlockContactEdgesMatchReference) {
     }
   std::printf("%d profiles, worst |ours - ref| / peak %.3f off the edge pixel\n", profiles, worst);
   EXPECT_LT(worst, 0.04);
+}
+
+// Emitted + direct over the pixels selective AA touches, with and without it: the
+// extra samples must bring those pixels closer to the reference (the pixel-area
+// average the path tracer estimates).
+TEST(Render, SelectiveAaLowersTheErrorOnEdgePixels) {
+  for (const char* name : {"cornell-box", "cornell-caustics"}) {
+    Scene s = load_scene(test::source_path(std::string("scenes/") + name));
+    Image ref = ref_term(name, "emitted");
+    const Image rd = ref_term(name, "direct");
+    for (std::size_t i = 0; i < ref.rgb.size(); ++i) ref.rgb[i] += rd.rgb[i];
+    RenderOptions o = few_photons();
+    const RenderResult with = render_checked(s, o);
+    o.aa.extra = 0;
+    const RenderResult without = render_checked(s, o);
+    auto masked_relmse = [&](const RenderResult& r) {
+      double e = 0.0;
+      std::size_t n = 0;
+      for (std::size_t p = 0; p < with.aa_mask.size(); ++p) {
+        if (!with.aa_mask[p]) continue;
+        for (int c = 0; c < 3; ++c) {
+          const double x = double(r.terms[RG_TERM_EMITTED].rgb[3 * p + c]) +
+                           r.terms[RG_TERM_DIRECT].rgb[3 * p + c];
+          const double y = ref.rgb[3 * p + c];
+          e += (x - y) * (x - y) / (y * y + 0.01);
+          ++n;
+        }
+      }
+      return e / double(std::max<std::size_t>(n, 1));
+    };
+    const double a = masked_relmse(with), b = masked_relmse(without);
+    std::printf(
+        "%s: %zu pixels anti-aliased; their emitted + direct relMSE %.3g without, %.3g "
+        "with %u extra samples\n",
+        name, with.aa_pixels, b, a, RenderOptions().aa.extra);
+    EXPECT_GT(with.aa_pixels, 1000u);
+    EXPECT_LT(with.aa_pixels, with.aa_mask.size() / 4);  // selective: a minority of pixels
+    EXPECT_LT(a, 0.5 * b);
+  }
 }
 
 // An axis-aligned box's six faces as OBJ quads, facing in or out.

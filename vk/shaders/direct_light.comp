@@ -42,19 +42,30 @@ layout(push_constant) uniform Push {
 
 // The test. A shadow map that stores depths must compare them with a bias, and any
 // bias lets light leak under a contact edge for receivers closer than the bias to the
-// occluder (a wall just under a box's lid reads as lit). So each texel stores the
-// nearest triangle instead, and a receiver is in shadow when it lies behind that
-// triangle's plane, on the side away from the light: exact for planar occluders at any
-// distance from the receiver, with no depth bias at all.
+// occluder (a wall just under a box's lid reads as lit). A map that stores one
+// triangle per texel and tests the receiver against that triangle's plane fixes the
+// contact edge but still leaks at silhouettes, where the receiver's direction falls in
+// a texel whose centre ray missed the occluder. So each texel stores the nearest
+// triangle, and a receiver x is in shadow when the segment from the light sample y to
+// x meets any of the triangles stored in the 2x2 texels around x's direction: an
+// exact segment test against the candidate occluders, with no depth bias.
 //
-// The lookup point is first moved kNormalOffset * s off the surface along its normal,
-// toward the light, with s = 2 d / res the most a texel spans at the receiver's
-// distance d. That gives the receiver's own surface a margin: the texel's triangle may
-// be its own (then the moved point is s * kNormalOffset in front of the plane: lit) or
-// a neighbour seen past a convex edge (then the move carries the lookup off that
-// neighbour). Both scale with d and the texel size, never an absolute length, so the
-// test is the same at any scene scale.
-const float kNormalOffset = 1.5;
+// That test alone fails where the occluder the segment crosses is in none of the four
+// texels: a finely tessellated surface (a sphere's facets near a shared vertex) or a
+// surface thinner than a texel. So a receiver is also in shadow when it lies behind
+// the plane of the triangle in its own texel (as seen from the light) by more than
+// kPlaneTexels texels (8: a wide margin, a silhouette face near grazing is not far
+// behind anything lit): deep in a shadow, where that plane is far from x, the plane
+// test is safe; near a silhouette or a contact edge, where x is within a texel or two
+// of the plane and the plane test would misjudge, the segment test decides.
+//
+// The segment ends kNormalOffset texels off x's surface, along its normal (toward the
+// light: cos_x > 0), so x's own triangle and its coplanar neighbours are never met;
+// s = 2 d / res is the most a texel spans at x's distance d, so this scales with the
+// scene and the map, never an absolute length. Occluders nearer to x than that offset
+// (a gap thinner than 0.05 texel) are missed.
+const float kNormalOffset = 0.05;
+const float kPlaneTexels = 8.0;
 
 struct Triangle {  // RgTriangle
   vec4 v0;
@@ -63,35 +74,78 @@ struct Triangle {  // RgTriangle
 };
 layout(std430, binding = 5) readonly buffer Triangles { Triangle tris[]; };
 
-// True when p lies strictly behind triangle t's plane as seen from y.
-bool behind(uint t, vec3 p, vec3 y) {
+// True when the segment from y to p meets triangle t (Moller-Trumbore, edges
+// inclusive, so a segment through a shared edge meets both triangles).
+bool segment_hits(uint t, vec3 y, vec3 p) {
   vec3 v0 = tris[t].v0.xyz;
-  vec3 n = cross(tris[t].v1.xyz - v0, tris[t].v2.xyz - v0);
-  float side_y = dot(n, y - v0);
-  float side_p = dot(n, p - v0);
-  // y on the plane (side_y == 0): the plane cannot come between y and p.
-  return (side_y > 0.0 && side_p < 0.0) || (side_y < 0.0 && side_p > 0.0);
+  vec3 e1 = tris[t].v1.xyz - v0, e2 = tris[t].v2.xyz - v0;
+  vec3 dir = p - y;
+  vec3 pv = cross(dir, e2);
+  float det = dot(e1, pv);
+  if (det == 0.0) return false;
+  float inv = 1.0 / det;
+  vec3 tv = y - v0;
+  float u = dot(tv, pv) * inv;
+  if (u < 0.0 || u > 1.0) return false;
+  vec3 qv = cross(tv, e1);
+  float v = dot(dir, qv) * inv;
+  if (v < 0.0 || u + v > 1.0) return false;
+  float s = dot(e2, qv) * inv;  // along the segment: 0 at y, 1 at p
+  return s > 1e-5 && s < 1.0;
 }
 
-// The triangle (index + 1, 0: none) toward q (light frame coordinates lt, lb, ln), from the face that
-// q's largest component selects, exactly as shadow.vert projected it; ln <= 0 (behind
-// the light plane) reads the horizon row of a side face.
-uint stored_triangle(uint k, float lt, float lb, float ln) {
+// How far p lies behind triangle t's plane as seen from y (negative: in front).
+float behind_by(uint t, vec3 y, vec3 p) {
+  vec3 v0 = tris[t].v0.xyz;
+  vec3 n = cross(tris[t].v1.xyz - v0, tris[t].v2.xyz - v0);
+  float len = length(n);
+  if (!(len > 0.0)) return 0.0;
+  n /= len;
+  float side_y = dot(n, y - v0);
+  if (side_y == 0.0) return 0.0;  // y on the plane: it cannot come between y and p
+  return side_y > 0.0 ? -dot(n, p - v0) : dot(n, p - v0);
+}
+
+// Whether the segment y -> p meets one of the triangles stored in the 2x2 texels
+// around p's direction (light frame coordinates lt, lb, ln of p - y), on the face that
+// the direction's largest component selects, exactly as shadow.vert projected it;
+// ln <= 0 (behind the light plane) reads the horizon rows of a side face.
+bool occluded(uint k, float lt, float lb, float ln, vec3 y, vec3 p, float texel) {
   float r, u, f;
-  int layer, row0 = 0;
+  int layer, row0 = 0, rows = int(pc.res);
   int half_res = int(pc.res / 2u);
   if (ln >= abs(lt) && ln >= abs(lb)) {
     r = lt; u = lb; f = ln; layer = 0;
   } else if (abs(lt) >= abs(lb)) {
     r = lt > 0.0 ? lb : -lb; u = ln; f = abs(lt); layer = 1; row0 = lt > 0.0 ? 0 : half_res;
+    rows = half_res;
   } else {
     r = lb > 0.0 ? lt : -lt; u = ln; f = abs(lb); layer = 2; row0 = lb > 0.0 ? 0 : half_res;
+    rows = half_res;
   }
   float scale = 0.5 * float(pc.res);
-  int px = clamp(int(floor((r / f + 1.0) * scale)), 0, int(pc.res) - 1);
-  int py = int(floor((-u / f + 1.0) * scale));
-  py = layer == 0 ? clamp(py, 0, int(pc.res) - 1) : clamp(py, 0, half_res - 1) + row0;
-  return imageLoad(maps, ivec3(px, py, int(3u * k) + layer)).r;
+  // Texel centres sit at integer + 0.5: the 2x2 whose centres surround the direction.
+  vec2 c = vec2((r / f + 1.0) * scale, (-u / f + 1.0) * scale) - 0.5;
+  ivec2 base = ivec2(floor(c));
+  {
+    int px = clamp(int(floor(c.x + 0.5)), 0, int(pc.res) - 1);
+    int py = layer == 0 ? clamp(int(floor(c.y + 0.5)), 0, int(pc.res) - 1)
+                        : clamp(int(floor(c.y + 0.5)), 0, rows - 1) + row0;
+    uint id = imageLoad(maps, ivec3(px, py, int(3u * k) + layer)).r;
+    if (id != 0u && behind_by(id - 1u, y, p) > kPlaneTexels * texel) return true;
+  }
+  uint seen[4];
+  for (int j = 0; j < 4; ++j) {
+    int px = clamp(base.x + (j & 1), 0, int(pc.res) - 1);
+    int py = clamp(base.y + (j >> 1), 0, rows - 1) + row0;
+    if (layer == 0) py = clamp(base.y + (j >> 1), 0, int(pc.res) - 1);
+    uint id = imageLoad(maps, ivec3(px, py, int(3u * k) + layer)).r;
+    seen[j] = id;
+    bool dup = id == 0u;
+    for (int m = 0; m < j; ++m) dup = dup || seen[m] == id;
+    if (!dup && segment_hits(id - 1u, y, p)) return true;
+  }
+  return false;
 }
 
 void main() {
@@ -112,11 +166,7 @@ void main() {
     if (cos_l <= 0.0 || cos_x <= 0.0) continue;  // behind the light, or x faces away
     float texel = 2.0 * d / float(pc.res);
     vec3 ql = q + nx * (kNormalOffset * texel);  // cos_x > 0: nx points toward y
-    // Within ~kNormalOffset texels of the light's horizon the offset can carry the
-    // lookup behind the light plane; stored_triangle then reads the horizon row, the
-    // nearest texels the map has in that direction.
-    uint id = stored_triangle(k, dot(fr.t.xyz, ql), dot(fr.b.xyz, ql), dot(fr.n.xyz, ql));
-    if (id == 0u || !behind(id - 1u, y + ql, y))
+    if (!occluded(k, dot(fr.t.xyz, ql), dot(fr.b.xyz, ql), dot(fr.n.xyz, ql), y, y + ql, texel))
       e += samples[s].power.rgb * (cos_l * cos_x / (d * d));
   }
   irradiance[i].rgb += e;
