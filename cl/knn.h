@@ -8,6 +8,16 @@
 
 #define RG_KD_STACK 64
 #define RG_NORMAL_COS 0.9f /* photons whose normal is within ~25 degrees count */
+/* ... and that lie within this fraction of the maximum search radius of the query's
+ * tangent plane: the search ball flattened into a disc (Jensen's "disc" region), so a
+ * parallel surface close behind a thin wall (a floor 1 cm under another) cannot lend
+ * its photons. Curved diffuse surfaces stay inside the slab while their radius of
+ * curvature is above ~5 search radii. */
+#define RG_SLAB_FRACTION 0.1f
+
+inline bool photon_accepted(__global const RgPhoton* p, float3 d, float3 n, float slab) {
+  return dot(vload3(0, p->normal), n) >= RG_NORMAL_COS && fabs(dot(d, n)) <= slab;
+}
 
 typedef struct {
   float d2[RG_KNN_MAX];
@@ -54,6 +64,7 @@ inline float knn_search(__global const RgPhoton* ph, uint num, float3 q, float3 
   int sp = 0;
   h->n = 0;
   float r2 = max_r2;
+  const float slab = RG_SLAB_FRACTION * sqrt(max_r2);
   lo_s[0] = 0;
   hi_s[0] = (int)num;
   pd_s[0] = 0.0f;
@@ -68,7 +79,7 @@ inline float knn_search(__global const RgPhoton* ph, uint num, float3 q, float3 
       float3 pos = vload3(0, p->pos);
       float3 d = pos - q;
       float d2 = dot(d, d);
-      if (d2 < r2 && dot(vload3(0, p->normal), n) >= RG_NORMAL_COS) {
+      if (d2 < r2 && photon_accepted(p, d, n, slab)) {
         heap_push(h, k, d2, mid);
         if (h->n == k) r2 = h->d2[0];
       }
@@ -95,10 +106,11 @@ inline float knn_search(__global const RgPhoton* ph, uint num, float3 q, float3 
   return h->n == k ? r2 : max_r2;
 }
 
-/* The summed power of every photon within sqrt(r2) whose normal agrees with n, and how
- * many there were: the fixed-radius estimate, for counts beyond a private heap. */
+/* The summed power of every photon within sqrt(r2) that passes the tests above (slab
+ * from the maximum radius, as knn_search), and how many there were: the fixed-radius
+ * estimate, for counts beyond a private heap. */
 inline float3 range_sum(__global const RgPhoton* ph, uint num, float3 q, float3 n, float r2,
-                        int* count) {
+                        float slab, int* count) {
   int lo_s[RG_KD_STACK], hi_s[RG_KD_STACK];
   int sp = 1;
   float3 sum = (float3)(0.0f);
@@ -112,7 +124,7 @@ inline float3 range_sum(__global const RgPhoton* ph, uint num, float3 q, float3 
       int mid = lo + (hi - lo) / 2;
       __global const RgPhoton* p = ph + mid;
       float3 d = vload3(0, p->pos) - q;
-      if (dot(d, d) < r2 && dot(vload3(0, p->normal), n) >= RG_NORMAL_COS) {
+      if (dot(d, d) < r2 && photon_accepted(p, d, n, slab)) {
         sum += vload3(0, p->power);
         ++*count;
       }

@@ -41,7 +41,7 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
      * grows as r^2 in a plane, an edge or a corner alike) and sum them all: a fixed
      * radius has no k-th-photon bias, and the noise falls as 1/sqrt(range_count). */
     r2 = min(r2 * (float)prm->range_count / (float)(k - 1), max_r2);
-    sum = range_sum(photons, prm->num_photons, q, n, r2, &used);
+    sum = range_sum(photons, prm->num_photons, q, n, r2, RG_SLAB_FRACTION * prm->max_radius, &used);
   } else {
     for (int j = first; j < h.n; ++j) sum += vload3(0, photons[h.idx[j]].power);
     used = h.n - first;
@@ -51,7 +51,8 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
     /* The cone filter's weights would need their integral over the clipped disc; it
      * keeps the full disc. A query whose own surface is not among the front faces
      * (a back face) finds no area and keeps pi r^2 too. */
-    float a = surface_area_in_ball(surf_nodes, surf_tris, q, n, r2);
+    float a =
+        surface_area_in_ball(surf_nodes, surf_tris, q, n, r2, RG_SLAB_FRACTION * prm->max_radius);
     if (a > 0.0f) area = a;
   }
   float3 e = r2 > 0.0f ? sum / area : (float3)(0.0f);

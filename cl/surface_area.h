@@ -13,8 +13,9 @@
 #define RG_AREA_STACK 64
 
 /* Area of ball(q, r) intersected with the triangle's plane region, or 0 when its front
- * does not face n. */
-inline float ball_triangle_area(float3 q, float3 n, float r2, __global const RgTriangle* t) {
+ * does not face n or its plane lies outside the photons' slab (cl/knn.h). */
+inline float ball_triangle_area(float3 q, float3 n, float r2, float slab,
+                                __global const RgTriangle* t) {
   float3 v0 = vload3(0, t->v0), v1 = vload3(0, t->v1), v2 = vload3(0, t->v2);
   float3 e1 = v1 - v0, e2 = v2 - v0;
   float3 ng = cross(e1, e2);
@@ -24,6 +25,7 @@ inline float ball_triangle_area(float3 q, float3 n, float r2, __global const RgT
   ng /= len;
   if (dot(ng, n) < RG_NORMAL_COS) return 0.0f;
   float d = dot(q - v0, ng);
+  if (fabs(d) > slab) return 0.0f;
   float rho2 = r2 - d * d;
   if (!(rho2 > 0.0f)) return 0.0f;
   float3 c = q - d * ng;
@@ -34,7 +36,7 @@ inline float ball_triangle_area(float3 q, float3 n, float r2, __global const RgT
 }
 
 inline float surface_area_in_ball(__global const RgBvhNode* nodes, __global const RgTriangle* tris,
-                                  float3 q, float3 n, float r2) {
+                                  float3 q, float3 n, float r2, float slab) {
   int stack[RG_AREA_STACK];
   int sp = 0, node = 0;
   float area = 0.0f;
@@ -44,7 +46,7 @@ inline float surface_area_in_ball(__global const RgBvhNode* nodes, __global cons
     if (dot(dd, dd) <= r2) {
       if (nd->count > 0) {
         for (int i = 0; i < nd->count; ++i)
-          area += ball_triangle_area(q, n, r2, tris + nd->offset + i);
+          area += ball_triangle_area(q, n, r2, slab, tris + nd->offset + i);
       } else if (sp < RG_AREA_STACK) { /* depth <= 60 (host/bvh.h): never full */
         stack[sp++] = nd->offset;
         node = node + 1;

@@ -48,8 +48,9 @@ IrradianceLattice precompute_irradiance(const Scene& scene, const PhotonDensity&
   const double area = diffuse_area(scene);
   L.spacing = settings.spacing > 0.0f
                   ? settings.spacing
-                  : static_cast<float>(std::sqrt(
-                        2.0 * area / std::max(1.0, static_cast<double>(photon_count) / 4.0)));
+                  : static_cast<float>(std::sqrt(2.0 * area /
+                                                 std::max(1.0, static_cast<double>(photon_count) /
+                                                                   settings.photons_per_sample)));
   if (!(L.spacing > 0.0f) || !std::isfinite(L.spacing))
     throw Error("irradiance sample spacing must be positive");
   const std::size_t nt = scene.triangles.size();

@@ -28,7 +28,8 @@ struct IrradianceLattice {
 };
 
 struct LatticeSettings {
-  float spacing = 0.0f;  // 0: derived from the photon count (about 4 photons a sample)
+  float spacing = 0.0f;             // 0: derived from the photon count
+  float photons_per_sample = 4.0f;  // ... so that each sample has about this many
   unsigned max_level = 512;
 };
 

@@ -8,6 +8,7 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <map>
 
 #include "cl_context.h"
 #include "error.h"
@@ -122,7 +123,10 @@ std::string render_command(const RenderArgs& a, const rg::Scene& scene) {
          std::to_string(o.photons.global_photons) + " --caustic-photons " +
          std::to_string(o.photons.caustic_photons) + " --light-samples " +
          std::to_string(o.light_samples) + " --shadow-res " + std::to_string(o.shadow_res) +
-         " --spp " + std::to_string(o.spp) + " --aa-samples " + std::to_string(o.aa.extra) +
+         " --directions " + std::to_string(o.directions) + " --gather-res " +
+         std::to_string(o.gather_res) + " --gather " +
+         (o.gather_method == rg::vk::GatherMethod::lists ? "lists" : "peel") + " --spp " +
+         std::to_string(o.spp) + " --aa-samples " + std::to_string(o.aa.extra) +
          (o.serial ? " --serial" : "") + " --seed " + std::to_string(o.seed) +
          (o.width ? " --width " + std::to_string(o.width) : std::string()) +
          (o.height ? " --height " + std::to_string(o.height) : std::string());
@@ -152,8 +156,8 @@ int run_render(const RenderArgs& a, const Common& c) {
       scene.name.c_str(), r.total.width, r.total.height, o.spp, o.aa.extra, r.aa_pixels,
       r.gather_points, r.light_samples, r.global_photons, r.caustic_photons, r.seconds);
   std::printf(
-      "wrote %s/{total.exr,total.png,emitted.exr,direct.exr,caustic.exr,"
-      "indirect_provisional.exr,render.json} (indirect: provisional, from the photon map)\n",
+      "wrote %s/{total.exr,total.png,emitted.exr,direct.exr,caustic.exr,indirect.exr,"
+      "render.json}\n",
       a.out.c_str());
   return 0;
 }
@@ -289,6 +293,28 @@ int main(int argc, char** argv) {
   render->add_option("--spp", ra.opt.spp, "G-buffer samples (sub-pixel positions) per pixel")
       ->default_val(ra.opt.spp)
       ->check(CLI::Range(1u, 1024u));
+  render
+      ->add_option("--directions", ra.opt.directions,
+                   "Final gather directions D (spherical Fibonacci, rotated per seed)")
+      ->default_val(ra.opt.directions)
+      ->check(CLI::Range(1u, 65536u));
+  render
+      ->add_option("--gather-res", ra.opt.gather_res,
+                   "Final gather resolution R: texels across the scene per direction")
+      ->default_val(ra.opt.gather_res)
+      ->check(CLI::Range(8u, 8192u));
+  render
+      ->add_option("--gather", ra.opt.gather_method,
+                   "Final gather method: lists (per-pixel fragment lists, one pass a direction) "
+                   "or peel (depth peeling, a pass a layer)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, rg::vk::GatherMethod>{
+          {"lists", rg::vk::GatherMethod::lists}, {"peel", rg::vk::GatherMethod::peel}}))
+      ->default_str(ra.opt.gather_method == rg::vk::GatherMethod::lists ? "lists" : "peel");
+  render
+      ->add_option("--irradiance-spacing", ra.opt.irradiance_spacing,
+                   "Spacing of the irradiance samples on the model (default: from the photon "
+                   "count)")
+      ->check(CLI::PositiveNumber);
   render
       ->add_option("--aa-samples", ra.opt.aa.extra,
                    "Extra samples in each pixel with a G-buffer discontinuity or a mirror/glass "

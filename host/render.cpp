@@ -13,9 +13,10 @@
 #include "cl_scene.h"
 #include "direct_light.h"
 #include "error.h"
+#include "final_gather.h"
+#include "gather_directions.h"
 #include "gbuffer_pass.h"
 #include "irradiance_lattice.h"
-#include "kd_tree.h"
 #include "light_samples.h"
 #include "photon_density.h"
 #include "progress.h"
@@ -89,19 +90,28 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   PhotonSettings ps = o.photons;
   ps.seed = o.seed;
   PhotonMaps maps = trace_photon_maps(cl, cs, scene, ps);
-  // The provisional indirect term's map: the photons whose previous vertex was
-  // diffuse. Those from the light are the direct term and those from a mirror or glass
-  // the caustic term; counting them here would count them twice.
-  std::vector<RgPhoton> indirect;
-  for (const RgPhoton& p : maps.global)
-    if (p.prev == RG_PREV_DIFFUSE) indirect.push_back(p);
-  build_kd_tree(indirect);
   const std::vector<RgTriangle> surfaces = diffuse_triangles(scene);
-  PhotonDensity indirect_map(cl, indirect, surfaces);
   r.global_photons = maps.global.size();
   r.caustic_photons = maps.caustic.size();
-  r.indirect_photons = indirect.size();
   clock.end(maps.global_stats.trace_seconds + maps.caustic_stats.trace_seconds);
+
+  // What the final gather reads: the outgoing radiance albedo/pi * E of every diffuse
+  // surface, E from the global map (every photon: light reaching a surface by any
+  // path) precomputed on a lattice over the model.
+  clock.begin("irradiance on the model");
+  IrradianceLattice lattice;
+  {
+    PhotonDensity global_map(cl, maps.global, surfaces);
+    DensitySettings d;
+    d.k = o.k_irradiance;
+    d.max_radius = 0.05f * glm::length(scene.bounds_max() - scene.bounds_min());
+    LatticeSettings ls;
+    ls.spacing = o.irradiance_spacing;
+    ls.photons_per_sample = o.photons_per_sample;
+    lattice = precompute_irradiance(scene, global_map, maps.global.size(), d, ls);
+  }
+  r.irradiance_samples = lattice.samples();
+  clock.end(lattice.seconds);
 
   clock.begin("G-buffer");
   // The passes' sub-pixel positions and, after them in the same sequence, the extra
@@ -192,15 +202,30 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
     clock.end(direct.last_device_seconds());
   }
 
-  clock.begin("indirect (provisional: photon map at the gather points)");
   {
-    DensitySettings d;
-    d.k = o.k_indirect;
-    const float diag = glm::length(scene.bounds_max() - scene.bounds_min());
-    d.max_radius = 0.1f * diag;
-    DensityResult e = indirect_map.estimate(queries, d);
-    splat(r.terms[RG_TERM_INDIRECT], gs.points, e.irradiance);
-    clock.end(e.kernel_seconds);
+    const char* method = o.gather_method == vk::GatherMethod::lists ? "lists" : "peel";
+    clock.begin(std::string("final gather (") + method + ")");
+    std::vector<float> albedo(3 * scene.triangles.size(), 0.0f);
+    for (std::size_t t = 0; t < scene.triangles.size(); ++t) {
+      const RgMaterial& m = scene.materials[scene.tri_material[t]];
+      if (m.type == RG_MAT_DIFFUSE)
+        for (int c = 0; c < 3; ++c) albedo[3 * t + c] = m.color[c];
+    }
+    vk::FinalGatherSettings fs;
+    fs.res = o.gather_res;
+    fs.method = o.gather_method;
+    vk::FinalGather gather(vk, scene.triangles, lattice, albedo, fs);
+    std::vector<vk::GatherDirection> dirs;
+    for (const GatherDir& g : gather_directions(o.directions, o.seed))
+      dirs.push_back({{g.dir.x, g.dir.y, g.dir.z, 0.0f}, {g.jitter.x, g.jitter.y, 0.0f, 0.0f}});
+    Progress bar("final gather", static_cast<double>(dirs.size()), o.progress);
+    const std::vector<float> e =
+        gather.irradiance(gs.points, dirs, [&](uint32_t done, uint32_t) { bar.update(done); });
+    bar.finish();
+    splat(r.terms[RG_TERM_INDIRECT], gs.points, e);
+    r.gather_layers = gather.last_layers();
+    r.gather_peak_bytes = gather.last_peak_bytes();
+    clock.end(gather.last_device_seconds());
   }
 
   if (o.serial) {
@@ -214,6 +239,7 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   r.stages.push_back(caustic_time);
 
   clock.begin("composite");
+  r.points = std::move(gs.points);
   r.total = Image(w, h);
   for (const Image& t : r.terms)
     for (std::size_t i = 0; i < t.rgb.size(); ++i) r.total.rgb[i] += t.rgb[i];
@@ -230,13 +256,10 @@ void write_render(const std::string& dir, const Scene& scene, const RenderResult
   std::filesystem::create_directories(dir, ec);
   if (ec) throw Error(dir + ": cannot create output folder: " + ec.message());
   Metadata meta = {{"scene", scene.name}, {"method", "rastergi render"}};
-  const char* files[RG_NUM_TERMS] = {"emitted", "direct", "caustic", "indirect_provisional"};
   for (int t = 0; t < RG_NUM_TERMS; ++t) {
     Metadata m = meta;
-    m["term"] = t == RG_TERM_INDIRECT
-                    ? "indirect (provisional: global photon map at the gather points)"
-                    : kTermNames[t];
-    write_exr(dir + "/" + files[t] + ".exr", r.terms[t], m);
+    m["term"] = kTermNames[t];
+    write_exr(dir + "/" + kTermNames[t] + ".exr", r.terms[t], m);
   }
   meta["term"] = "total";
   write_exr(dir + "/total.exr", r.total, meta);
@@ -252,11 +275,18 @@ void write_render(const std::string& dir, const Scene& scene, const RenderResult
   j["photons"] = {{"global_emitted", o.photons.global_photons},
                   {"caustic_emitted", o.photons.caustic_photons},
                   {"global_stored", r.global_photons},
-                  {"caustic_stored", r.caustic_photons},
-                  {"indirect_stored", r.indirect_photons}};
+                  {"caustic_stored", r.caustic_photons}};
+  j["irradiance_samples"] = r.irradiance_samples;
+  j["final_gather"] = {{"method", o.gather_method == vk::GatherMethod::lists ? "lists" : "peel"},
+                       {"directions", o.directions},
+                       {"resolution", o.gather_res},
+                       {"layers", r.gather_layers},
+                       {"peak_bytes", r.gather_peak_bytes}};
+  j["aa"] = {{"extra_samples", o.aa.extra}, {"pixels", r.aa_pixels}};
+  j["serial"] = o.serial;
+  j["overlap_seconds"] = r.overlap_seconds;
   j["seed"] = o.seed;
   j["gather_points"] = r.gather_points;
-  j["indirect"] = "provisional: global photon map (previous vertex diffuse) at the gather points";
   j["seconds"] = r.seconds;
   for (const StageTime& s : r.stages)
     j["stages"].push_back(

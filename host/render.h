@@ -1,9 +1,9 @@
 // `rastergi render`: the whole estimator of DESIGN.md on one scene. G-buffer and
 // direct light in Vulkan, photon maps, gather points and caustics in OpenCL, then the
-// composite: emitted + direct + caustic + indirect, each term its own image. Until the
-// rasterized final gather exists, the indirect term is read from the global photon
-// map at the gather points (its photons whose previous vertex was diffuse only), and
-// is named provisional wherever it is written.
+// composite: emitted + direct + caustic + indirect, each term its own image. The
+// indirect term is the final gather by rasterization (Vulkan) over the irradiance
+// precomputed on the model (OpenCL); the caustic estimate runs on its own thread
+// meanwhile.
 #pragma once
 
 #include <array>
@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cl_context.h"
+#include "final_gather.h"
 #include "gather_points.h"
 #include "image.h"
 #include "photon_map.h"
@@ -26,7 +27,13 @@ struct RenderOptions {
   unsigned light_samples = 64;  // relMSE of direct ~1e-4 on both Cornell scenes (note)
   unsigned shadow_res = 512;    // per cube face
   PhotonSettings photons;       // global and caustic photon counts, seed
-  unsigned k_caustic = 64, k_indirect = 128;
+  unsigned k_caustic = 64;
+  unsigned k_irradiance = 100;      // neighbours per irradiance sample on the model
+  float irradiance_spacing = 0.0f;  // 0: from the photon count
+  float photons_per_sample = 4.0f;  // the default spacing's photons per lattice sample
+  unsigned directions = 256;        // final gather directions D
+  unsigned gather_res = 256;        // final gather resolution R
+  vk::GatherMethod gather_method = vk::GatherMethod::lists;
   GatherSettings gather;
   AaSettings aa;
   unsigned seed = 1;
@@ -41,21 +48,24 @@ struct StageTime {
 };
 
 struct RenderResult {
-  std::array<Image, RG_NUM_TERMS> terms;  // emitted, direct, caustic, indirect (provisional)
+  std::array<Image, RG_NUM_TERMS> terms;  // emitted, direct, caustic, indirect
   Image total;
   std::vector<StageTime> stages;
   std::size_t gather_points = 0, light_samples = 0, aa_pixels = 0;
   std::vector<std::uint8_t> aa_mask;  // the pixels selective AA gave extra samples
   double overlap_seconds = 0.0;       // wall time from the caustics' start to both finishing
-  std::size_t global_photons = 0, caustic_photons = 0, indirect_photons = 0;
-  double seconds = 0.0;  // wall time of the whole render
+  std::size_t global_photons = 0, caustic_photons = 0, irradiance_samples = 0;
+  std::uint32_t gather_layers = 0;
+  std::uint64_t gather_peak_bytes = 0;
+  std::vector<RgGatherPoint> points;  // the gather points, for tests
+  double seconds = 0.0;               // wall time of the whole render
 };
 
 RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
                     const RenderOptions& options);
 
-// Writes total.{exr,png}, one EXR per term (the indirect one as
-// indirect_provisional.exr) and render.json with the settings and stage times.
+// Writes total.{exr,png}, one EXR per term and render.json with the settings, counts
+// and stage times.
 void write_render(const std::string& dir, const Scene& scene, const RenderResult& r,
                   const RenderOptions& options, const std::string& command, float exposure);
 

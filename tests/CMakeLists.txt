@@ -10,6 +10,22 @@ target_link_libraries(rastergi_tests PRIVATE rastergi_core GTest::gtest GTest::g
 target_compile_definitions(rastergi_tests PRIVATE
   RASTERGI_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RASTERGI_BIN="$<TARGET_FILE:rastergi>")
 add_dependencies(rastergi_tests rastergi)
+if(RASTERGI_SANITIZE)
+  target_sources(rastergi_tests PRIVATE sanitizer_options.cpp)
+endif()
+# The slowest tests (about 40 s to 4 min each under ASan on 2 cores) carry the label
+# "slow", so that the sanitizer run can leave them out with `ctest -LE slow`.
+set(RG_SLOW_TESTS Bvh.HundredThousandTriangleSoupMatchesBruteForce
+    Knn.NeighbourSetsEqualBruteForceOverAMillionPhotons
+    Render.CornellCausticsTermsMatchReference VkRaster.ReportsDeviceTimesOnCornellScenes
+    Render.SelectiveAaLowersTheErrorOnEdgePixels Render.PeelAndListsAgree
+    VkGather.PeelAndListsAgreeOnCornellScenes Render.IndirectConvergesWithDirectionsAndResolution
+    Render.CornellBoxTermsMatchReference Render.CornersWhereFloorMeetsWallsMatchReference
+    Render.BlockContactEdgesMatchReference Render.CornellBoxDirectMatchesReferenceAndFallsWithS
+    Photons.FurnaceIrradianceWithinTwoPercentEverywhere)
+list(JOIN RG_SLOW_TESTS ":" RG_SLOW_FILTER)
 # Lavapipe and PoCL each use every core; tests that run both in parallel only thrash.
-gtest_discover_tests(rastergi_tests DISCOVERY_TIMEOUT 60
+gtest_discover_tests(rastergi_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${RG_SLOW_FILTER}"
   PROPERTIES ENVIRONMENT "RASTERGI_VALIDATION=1" RUN_SERIAL TRUE TIMEOUT 600)
+gtest_discover_tests(rastergi_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${RG_SLOW_FILTER}"
+  PROPERTIES ENVIRONMENT "RASTERGI_VALIDATION=1" RUN_SERIAL TRUE TIMEOUT 600 LABELS slow)

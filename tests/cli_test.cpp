@@ -83,18 +83,19 @@ TEST_F(Cli, GoodSceneRendersAndCompares) {
   EXPECT_NE(c.out.find("relMSE 0 "), std::string::npos) << c.out;
 }
 
-// The default render: every term's image, the stage table, and the provisional
-// indirect term named as such.
+// The default render: every term's image and the stage table.
 TEST_F(Cli, DefaultRenderWritesTermsAndStageTimes) {
-  Result r = run("render -o " + path("out") +
-                 " --spp 1 --width 32 --height 32 --photons 10000 --light-samples 4");
+  Result r =
+      run("render -o " + path("out") +
+          " --spp 1 --width 32 --height 32 --photons 10000 --light-samples 4 --directions 16");
   ASSERT_EQ(r.code, 0) << r.out;
   for (const char* f : {"total.png", "total.exr", "emitted.exr", "direct.exr", "caustic.exr",
-                        "indirect_provisional.exr", "render.json"})
+                        "indirect.exr", "render.json"})
     EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
-  for (const char* stage : {"G-buffer", "gather points", "direct light", "caustics", "composite"})
+  for (const char* stage :
+       {"photon maps", "irradiance on the model", "G-buffer", "selective AA", "gather points",
+        "direct light", "final gather (lists)", "caustics", "composite"})
     EXPECT_NE(r.out.find(stage), std::string::npos) << stage << "\n" << r.out;
-  EXPECT_NE(r.out.find("provisional"), std::string::npos) << r.out;
 }
 
 TEST_F(Cli, MissingSceneFile) {

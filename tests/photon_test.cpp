@@ -80,7 +80,7 @@ TEST(Knn, NeighbourSetsEqualBruteForceOverAMillionPhotons) {
   std::vector<int> got = dens.neighbours(q, s);
 
   // Brute force on two threads: every photon within the radius that passes the normal
-  // test, sorted by distance, the first k.
+  // and slab tests, sorted by distance, the first k.
   std::vector<std::vector<std::pair<float, int>>> want(kQueries);
   auto work = [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
@@ -91,8 +91,10 @@ TEST(Knn, NeighbourSetsEqualBruteForceOverAMillionPhotons) {
         const RgPhoton& p = photons[j];
         const float dx = p.pos[0] - qp.x, dy = p.pos[1] - qp.y, dz = p.pos[2] - qp.z;
         const float d2 = dx * dx + dy * dy + dz * dz;
+        // The kernel's normal test and its slab (RG_SLAB_FRACTION of the radius).
         if (d2 < kRadius * kRadius &&
-            p.normal[0] * qn.x + p.normal[1] * qn.y + p.normal[2] * qn.z >= 0.9f)
+            p.normal[0] * qn.x + p.normal[1] * qn.y + p.normal[2] * qn.z >= 0.9f &&
+            std::fabs(dx * qn.x + dy * qn.y + dz * qn.z) <= 0.1f * kRadius)
           w.push_back({d2, static_cast<int>(j)});
       }
       std::sort(w.begin(), w.end());

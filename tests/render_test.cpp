@@ -10,8 +10,13 @@
 #include <sstream>
 
 #include "cl_context.h"
+#include "cl_scene.h"
 #include "image.h"
+#include "irradiance_lattice.h"
+#include "kd_tree.h"
 #include "metrics.h"
+#include "photon_density.h"
+#include "photon_map.h"
 #include "reference.h"
 #include "render.h"
 #include "test_scenes.h"
@@ -91,39 +96,97 @@ void expect_emitted_matches(const Image& x, const Image& ref, double whole_bound
   EXPECT_LT(e, whole_bound);
 }
 
-// Default settings on cornell-box: every term, and the total, against the reference.
-// The provisional indirect term (photon map at the gather point, k = 128) carries most
-// of the total's error: 0.0014 in its own term.
+// The provisional indirect term issue 4 shipped, for comparison: the global map's
+// photons whose previous vertex was diffuse, k = 128 nearest at each gather point.
+Image provisional_indirect(const Scene& s, const RenderResult& r) {
+  ClContext cl;
+  ClScene cs(cl, s);
+  PhotonMaps maps = trace_photon_maps(cl, cs, s, RenderOptions().photons);
+  std::vector<RgPhoton> sub;
+  for (const RgPhoton& p : maps.global)
+    if (p.prev == RG_PREV_DIFFUSE) sub.push_back(p);
+  build_kd_tree(sub);
+  PhotonDensity dens(cl, sub, diffuse_triangles(s));
+  DensitySettings d;
+  d.k = 128;
+  d.max_radius = 0.1f * glm::length(s.bounds_max() - s.bounds_min());
+  std::vector<RgQuery> q(r.points.size());
+  for (std::size_t i = 0; i < q.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      q[i].pos[c] = r.points[i].pos[c];
+      q[i].normal[c] = r.points[i].normal[c];
+    }
+  const DensityResult e = dens.estimate(q, d);
+  Image img(r.total.width, r.total.height);
+  for (std::size_t i = 0; i < q.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      img.rgb[3 * std::size_t(r.points[i].pixel) + c] +=
+          r.points[i].weight[c] * r.points[i].albedo[c] / float(M_PI) * e.irradiance[3 * i + c];
+  return img;
+}
+
+struct TermErrors {
+  double emitted, direct, caustic, indirect, total;
+};
+
+TermErrors term_errors(const char* name, const RenderResult& r) {
+  TermErrors e{};
+  e.emitted = relmse(r.terms[RG_TERM_EMITTED], ref_term(name, "emitted"));
+  e.direct = relmse(r.terms[RG_TERM_DIRECT], ref_term(name, "direct"));
+  e.caustic = relmse(r.terms[RG_TERM_CAUSTIC], ref_term(name, "caustic"));
+  e.indirect = relmse(r.terms[RG_TERM_INDIRECT], ref_term(name, "indirect"));
+  e.total = relmse(r.total, ref_term(name, "total"));
+  std::printf("%s: relMSE emitted %.3g, direct %.3g, caustic %.3g, indirect %.3g, total %.3g\n",
+              name, e.emitted, e.direct, e.caustic, e.indirect, e.total);
+  return e;
+}
+
+// Default settings on cornell-box: every term and the total against the reference,
+// and the final gather against the provisional indirect term it replaced.
 TEST(Render, CornellBoxTermsMatchReference) {
   Scene s = load_scene(test::source_path("scenes/cornell-box"));
   RenderResult r = render_checked(s, RenderOptions());
   expect_emitted_matches(r.terms[RG_TERM_EMITTED], ref_term("cornell-box", "emitted"), 0.0005);
   for (float v : r.terms[RG_TERM_CAUSTIC].rgb) ASSERT_EQ(v, 0.0f);  // no mirror or glass
-  const double ed = relmse(r.terms[RG_TERM_DIRECT], ref_term("cornell-box", "direct"));
-  const double ei = relmse(r.terms[RG_TERM_INDIRECT], ref_term("cornell-box", "indirect"));
-  const double et = relmse(r.total, ref_term("cornell-box", "total"));
-  std::printf("cornell-box: direct %.3g, indirect (provisional) %.3g, total %.3g\n", ed, ei, et);
-  EXPECT_LT(ed, 0.002);
-  EXPECT_LT(ei, 0.005);
-  EXPECT_LT(et, 0.002);
+  const TermErrors e = term_errors("cornell-box", r);
+  const double prov = relmse(provisional_indirect(s, r), ref_term("cornell-box", "indirect"));
+  std::printf("cornell-box: provisional indirect %.3g\n", prov);
+  EXPECT_LT(e.direct, 0.002);
+  EXPECT_LT(e.indirect, 0.003);
+  EXPECT_LT(e.indirect, prov);
+  EXPECT_LT(e.total, 0.005);
 }
 
-// cornell-caustics: direct at the default S, emitted (light seen in the mirror and
-// through the glass, by deterministic specular chains), and the caustic term. The
-// caustic bound 0.002 is 4x the reference's own caustic noise (halves relMSE 5.4e-4)
-// and 3x what was measured (5.9e-4).
+// cornell-caustics at defaults: direct, emitted (light seen in the mirror and through
+// the glass, by deterministic specular chains), caustic (bound 0.002: 4x the
+// reference's own caustic noise, halves relMSE 5.4e-4), indirect and total.
 TEST(Render, CornellCausticsTermsMatchReference) {
   Scene s = load_scene(test::source_path("scenes/cornell-caustics"));
-  // Default photon counts: the caustic map also holds the global pass's photons from
-  // diffuse-then-specular paths (larger powers), so fewer global photons mean a noisier
-  // caustic term (0.0018 with 200k).
   RenderResult r = render_checked(s, RenderOptions());
   expect_emitted_matches(r.terms[RG_TERM_EMITTED], ref_term("cornell-caustics", "emitted"), 0.006);
-  const double ed = relmse(r.terms[RG_TERM_DIRECT], ref_term("cornell-caustics", "direct"));
-  const double ec = relmse(r.terms[RG_TERM_CAUSTIC], ref_term("cornell-caustics", "caustic"));
-  std::printf("cornell-caustics: direct %.3g, caustic %.3g\n", ed, ec);
-  EXPECT_LT(ed, 0.002);
-  EXPECT_LT(ec, 0.002);
+  const TermErrors e = term_errors("cornell-caustics", r);
+  EXPECT_LT(e.direct, 0.002);
+  EXPECT_LT(e.caustic, 0.002);
+  EXPECT_LT(e.indirect, 0.004);
+  EXPECT_LT(e.total, 0.01);
+}
+
+// The final gather's indirect term converges as the directions D and the resolution R
+// grow (each step closer to the reference; what remains is the photon map's blur).
+TEST(Render, IndirectConvergesWithDirectionsAndResolution) {
+  Scene s = load_scene(test::source_path("scenes/cornell-box"));
+  const Image ref = ref_term("cornell-box", "indirect");
+  double prev = 1e30;
+  for (auto [d, res] : {std::pair{16u, 64u}, std::pair{64u, 128u}, std::pair{256u, 256u}}) {
+    RenderOptions o;
+    o.light_samples = 4;  // only the indirect term is read
+    o.directions = d;
+    o.gather_res = res;
+    const double e = relmse(render_checked(s, o).terms[RG_TERM_INDIRECT], ref);
+    std::printf("cornell-box indirect, D = %u, R = %u: relMSE %.4g\n", d, res, e);
+    EXPECT_LT(e, prev);
+    prev = e;
+  }
 }
 
 // Where world point p lands in the image (pixel coordinates, y down).
@@ -178,6 +241,49 @@ TEST(Render, BlockContactEdgesMatchReference) {
     }
   std::printf("%d profiles, worst |ours - ref| / peak %.3f off the edge pixel\n", profiles, worst);
   EXPECT_LT(worst, 0.04);
+}
+
+// Where the floor meets the back wall and the side walls: profiles of the indirect
+// term across each corner line against the reference. The final gather's rays from a
+// point next to a corner run along the other wall; a leak (rays slipping under the
+// wall) or a dark seam would show there. The bound is relative to the brightest
+// reference value in the profiles and allows the photon map's blur (the lattice's
+// noise is ~10% a sample, averaged over many directions).
+TEST(Render, CornersWhereFloorMeetsWallsMatchReference) {
+  Scene s = load_scene(test::source_path("scenes/cornell-box"));
+  const Image ref = ref_term("cornell-box", "indirect");
+  RenderOptions o = RenderOptions();
+  o.light_samples = 4;
+  const Image x = render_checked(s, o).terms[RG_TERM_INDIRECT];
+  const RgCamera cam = make_camera(s.camera, x.width, x.height);
+  const glm::vec3 lines[3][2] = {{{10, 0, 559}, {546, 0, 559}},   // floor / back wall
+                                 {{556, 0, 400}, {549, 0, 540}},  // floor / green wall
+                                 {{0, 0, 400}, {0, 0, 540}}};     // floor / red wall
+  float peak = 0.0f;
+  std::vector<std::pair<int, int>> where;
+  for (const auto& l : lines)
+    for (float t = 0.1f; t <= 0.91f; t += 0.1f) {
+      const glm::vec2 p = project(cam, l[0] + t * (l[1] - l[0]));
+      where.push_back({int(p.x), int(p.y)});
+      for (int dy = -6; dy <= 6; ++dy)
+        for (int c = 0; c < 3; ++c) peak = std::max(peak, ref.at(int(p.x), int(p.y) + dy)[c]);
+    }
+  double worst = 0.0, mean = 0.0;
+  int n = 0;
+  for (auto [px, py] : where)
+    for (int dy = -6; dy <= 6; ++dy) {
+      if (dy == 0) continue;
+      for (int c = 0; c < 3; ++c) {
+        const double d = std::fabs(x.at(px, py + dy)[c] - ref.at(px, py + dy)[c]) / peak;
+        worst = std::max(worst, d);
+        mean += d;
+        ++n;
+      }
+    }
+  std::printf("%zu corner profiles: |ours - ref| / peak worst %.3f, mean %.3f\n", where.size(),
+              worst, mean / n);
+  EXPECT_LT(worst, 0.15);
+  EXPECT_LT(mean / n, 0.05);
 }
 
 // Emitted + direct over the pixels selective AA touches, with and without it: the
@@ -268,6 +374,26 @@ Scene sealed_scene(bool open_top) {
       R"({"obj": "s.obj", "camera": {"eye": [0.2, -0.4, 0.3], "look_at": [-0.5, 0.4, -0.5],
           "up": [0, 1, 0], "fov_y": 100}, "resolution": [96, 96]})";
   return load_scene_from(f, "s/scene.json");
+}
+
+// Depth peeling and fragment lists compute the same quantity: their indirect terms
+// agree within 1e-4 relMSE on every test scene.
+TEST(Render, PeelAndListsAgree) {
+  std::vector<Scene> scenes = {load_scene(test::source_path("scenes/cornell-box")),
+                               load_scene(test::source_path("scenes/cornell-caustics")),
+                               sealed_scene(true)};
+  for (const Scene& s : scenes) {
+    RenderOptions o = few_photons();
+    o.light_samples = 4;
+    o.directions = 64;
+    o.gather_method = vk::GatherMethod::lists;
+    const Image a = render_checked(s, o).terms[RG_TERM_INDIRECT];
+    o.gather_method = vk::GatherMethod::peel;
+    const Image b = render_checked(s, o).terms[RG_TERM_INDIRECT];
+    const double e = relmse(a, b);
+    std::printf("%s: peel vs lists relMSE %.3g\n", s.name.c_str(), e);
+    EXPECT_LT(e, 1e-4) << s.name;
+  }
 }
 
 TEST(Render, SealedBoxIsExactlyBlack) {

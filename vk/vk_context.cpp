@@ -266,6 +266,8 @@ void Context::create_device() {
   // created on hardware that lacks them; passes check enabled_features().
   enabled_features_.fragmentStoresAndAtomics = supported.fragmentStoresAndAtomics;
   enabled_features_.vertexPipelineStoresAndAtomics = supported.vertexPipelineStoresAndAtomics;
+  // The final gather also rasterizes triangle edges as lines (vk/final_gather.cpp).
+  enabled_features_.fillModeNonSolid = supported.fillModeNonSolid;
 
   const float priority = 1.0f;
   VkDeviceQueueCreateInfo queue_info{};

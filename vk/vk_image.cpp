@@ -191,6 +191,12 @@ Unique<VkRenderPass> create_raster_render_pass(VkDevice device, VkFormat color,
 
 Unique<VkPipeline> create_raster_pipeline(VkDevice device, VkShaderModule vert, VkShaderModule frag,
                                           VkPipelineLayout layout, VkRenderPass render_pass) {
+  return create_raster_pipeline(device, vert, frag, layout, render_pass, RasterState{});
+}
+
+Unique<VkPipeline> create_raster_pipeline(VkDevice device, VkShaderModule vert, VkShaderModule frag,
+                                          VkPipelineLayout layout, VkRenderPass render_pass,
+                                          const RasterState& state) {
   VkPipelineShaderStageCreateInfo stages[2]{};
   stages[0].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
   stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
@@ -220,7 +226,7 @@ Unique<VkPipeline> create_raster_pipeline(VkDevice device, VkShaderModule vert, 
 
   VkPipelineRasterizationStateCreateInfo raster{};
   raster.sType = VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO;
-  raster.polygonMode = VK_POLYGON_MODE_FILL;
+  raster.polygonMode = state.polygon_mode;
   raster.cullMode = VK_CULL_MODE_NONE;
   raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
   raster.lineWidth = 1.0f;
@@ -231,13 +237,12 @@ Unique<VkPipeline> create_raster_pipeline(VkDevice device, VkShaderModule vert, 
 
   VkPipelineDepthStencilStateCreateInfo depth{};
   depth.sType = VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO;
-  depth.depthTestEnable = VK_TRUE;
-  depth.depthWriteEnable = VK_TRUE;
-  depth.depthCompareOp = VK_COMPARE_OP_GREATER;
+  depth.depthTestEnable = state.depth_test ? VK_TRUE : VK_FALSE;
+  depth.depthWriteEnable = state.depth_write ? VK_TRUE : VK_FALSE;
+  depth.depthCompareOp = state.depth_compare;
 
   VkPipelineColorBlendAttachmentState blend_attachment{};
-  blend_attachment.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
-                                    VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+  blend_attachment.colorWriteMask = state.color_write_mask;
   VkPipelineColorBlendStateCreateInfo blend{};
   blend.sType = VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO;
   blend.attachmentCount = 1;

@@ -97,6 +97,22 @@ Unique<VkRenderPass> create_raster_render_pass(VkDevice device, VkFormat color,
 Unique<VkPipeline> create_raster_pipeline(VkDevice device, VkShaderModule vert, VkShaderModule frag,
                                           VkPipelineLayout layout, VkRenderPass render_pass);
 
+// The same pipeline with other fragment tests and colour writes: the final gather's
+// fragment-list and counting passes turn the depth test and colour writes off, its
+// depth peeling keeps the farthest fragment with GREATER_OR_EQUAL (the last of equal
+// depths in primitive order wins). The defaults are the pipeline above.
+struct RasterState {
+  bool depth_test = true;
+  bool depth_write = true;
+  VkCompareOp depth_compare = VK_COMPARE_OP_GREATER;
+  VkColorComponentFlags color_write_mask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
+                                           VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+  VkPolygonMode polygon_mode = VK_POLYGON_MODE_FILL;  // LINE needs fillModeNonSolid
+};
+Unique<VkPipeline> create_raster_pipeline(VkDevice device, VkShaderModule vert, VkShaderModule frag,
+                                          VkPipelineLayout layout, VkRenderPass render_pass,
+                                          const RasterState& state);
+
 // The triangles as a device-local vertex buffer for create_raster_pipeline (three vec4
 // vertices each), uploaded through a staging buffer: on a discrete GPU every pass
 // reads it, so it must not live in host memory.

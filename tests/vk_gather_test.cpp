@@ -1,0 +1,472 @@
+// The rasterized final gather (vk/final_gather.h) against what it must compute: the
+// analytic furnace (a closed box of uniform radiance gives a E0 at every point, up to
+// the direction set's quadrature), brute-force CPU ray casting per (point, direction)
+// on the Cornell box, depth peeling against fragment lists on both Cornell scenes, and
+// a node-buffer overflow that must change nothing. Every test also asserts that the
+// validation layer stayed silent.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "final_gather.h"
+#include "gbuffer_pass.h"
+#include "irradiance_lattice.h"
+#include "scene.h"
+#include "test_scenes.h"
+#include "vk_context.h"
+
+namespace rg::vk {
+namespace {
+
+using D3 = std::array<double, 3>;
+
+D3 sub(D3 a, D3 b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+D3 add(D3 a, D3 b) {
+  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+}
+D3 mul(D3 a, double s) {
+  return {a[0] * s, a[1] * s, a[2] * s};
+}
+D3 cross(D3 a, D3 b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+double dot(D3 a, D3 b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+D3 normalized(D3 a) {
+  return mul(a, 1.0 / std::sqrt(dot(a, a)));
+}
+D3 d3(const float* v) {
+  return {v[0], v[1], v[2]};
+}
+
+std::string joined(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const std::string& l : lines) s += l + "\n";
+  return s;
+}
+
+const char* name_of(GatherMethod m) {
+  return m == GatherMethod::peel ? "peel" : "lists";
+}
+
+// Spherical Fibonacci directions (uniform over the sphere), each with its own texel
+// jitter from a 2D golden-ratio sequence.
+std::vector<GatherDirection> fibonacci_directions(uint32_t n) {
+  std::vector<GatherDirection> out(n);
+  const double golden = (1.0 + std::sqrt(5.0)) / 2.0;
+  for (uint32_t i = 0; i < n; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / n;
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const double phi = 2.0 * std::numbers::pi * (i / golden - std::floor(i / golden));
+    GatherDirection& d = out[i];
+    d.dir[0] = static_cast<float>(r * std::cos(phi));
+    d.dir[1] = static_cast<float>(r * std::sin(phi));
+    d.dir[2] = static_cast<float>(z);
+    const double j1 = 0.5 + i * 0.7548776662466927, j2 = 0.5 + i * 0.5698402909980532;
+    d.jitter[0] = static_cast<float>(j1 - std::floor(j1));
+    d.jitter[1] = static_cast<float>(j2 - std::floor(j2));
+  }
+  return out;
+}
+
+// A lattice with the layout of precompute_irradiance (host/irradiance_lattice.cpp) and
+// E = field(sample position) on every triangle with diffuse[t].
+IrradianceLattice synthetic_lattice(const std::vector<RgTriangle>& tris,
+                                    const std::vector<bool>& diffuse, float spacing,
+                                    const std::function<D3(D3)>& field) {
+  IrradianceLattice L;
+  L.spacing = spacing;
+  L.tri_first.assign(tris.size(), 0);
+  L.tri_level.assign(tris.size(), 0);
+  for (std::size_t t = 0; t < tris.size(); ++t) {
+    L.tri_first[t] = static_cast<rg_u32>(L.samples());
+    if (!diffuse[t]) continue;
+    const glm::vec3 v0(tris[t].v0[0], tris[t].v0[1], tris[t].v0[2]);
+    const glm::vec3 e1 = glm::vec3(tris[t].v1[0], tris[t].v1[1], tris[t].v1[2]) - v0;
+    const glm::vec3 e2 = glm::vec3(tris[t].v2[0], tris[t].v2[1], tris[t].v2[2]) - v0;
+    const float longest = std::max({glm::length(e1), glm::length(e2), glm::length(e2 - e1)});
+    const std::size_t n =
+        std::clamp<std::size_t>(static_cast<std::size_t>(std::ceil(longest / spacing)), 1, 512);
+    L.tri_level[t] = static_cast<rg_u32>(n);
+    for (std::size_t i = 0; i <= n; ++i)
+      for (std::size_t j = 0; j + i <= n; ++j) {
+        const float fn = static_cast<float>(n);
+        const glm::vec3 p =
+            v0 + (static_cast<float>(i) / fn) * e1 + (static_cast<float>(j) / fn) * e2;
+        const D3 e = field({p.x, p.y, p.z});
+        for (int c = 0; c < 3; ++c) L.irradiance.push_back(static_cast<float>(e[c]));
+      }
+  }
+  return L;
+}
+
+struct SceneSetup {
+  Scene scene;
+  std::vector<bool> diffuse;
+  std::vector<float> albedo;
+};
+SceneSetup setup_of(Scene scene) {
+  SceneSetup s;
+  s.diffuse.resize(scene.triangles.size());
+  s.albedo.assign(scene.triangles.size() * 3, 0.0f);
+  for (std::size_t t = 0; t < scene.triangles.size(); ++t) {
+    const RgMaterial& m = scene.materials[scene.tri_material[t]];
+    s.diffuse[t] = m.type == RG_MAT_DIFFUSE;
+    if (s.diffuse[t])
+      for (int c = 0; c < 3; ++c) s.albedo[3 * t + c] = m.color[c];
+  }
+  s.scene = std::move(scene);
+  return s;
+}
+
+// A smooth, distinct field per channel over a scene of size `scale`.
+D3 smooth_field(D3 p, double scale) {
+  const D3 q = mul(p, 1.0 / scale);
+  return {1.0 + 0.5 * std::sin(5.0 * q[0]), 1.0 + 0.5 * std::cos(4.0 * q[1] + 1.0),
+          1.0 + 0.4 * std::sin(3.0 * (q[0] + q[2]))};
+}
+
+RgGatherPoint point_at(D3 pos, D3 normal) {
+  RgGatherPoint g{};
+  for (int a = 0; a < 3; ++a) {
+    g.pos[a] = static_cast<float>(pos[a]);
+    g.normal[a] = static_cast<float>(normal[a]);
+  }
+  return g;
+}
+
+// Points on random diffuse triangles (area-weighted), on the front face.
+std::vector<RgGatherPoint> random_points(const SceneSetup& s, std::size_t count, unsigned seed) {
+  const std::vector<RgTriangle>& tris = s.scene.triangles;
+  std::vector<double> cdf;
+  double total = 0.0;
+  for (std::size_t t = 0; t < tris.size(); ++t) {
+    const D3 v0 = d3(tris[t].v0);
+    const D3 n = cross(sub(d3(tris[t].v1), v0), sub(d3(tris[t].v2), v0));
+    total += s.diffuse[t] ? std::sqrt(dot(n, n)) : 0.0;
+    cdf.push_back(total);
+  }
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<RgGatherPoint> out;
+  while (out.size() < count) {
+    const auto t = static_cast<std::size_t>(
+        std::lower_bound(cdf.begin(), cdf.end(), u(rng) * total) - cdf.begin());
+    if (t >= tris.size()) continue;
+    double b1 = u(rng), b2 = u(rng);
+    if (b1 + b2 > 1.0) {
+      b1 = 1.0 - b1;
+      b2 = 1.0 - b2;
+    }
+    const D3 v0 = d3(tris[t].v0), e1 = sub(d3(tris[t].v1), v0), e2 = sub(d3(tris[t].v2), v0);
+    out.push_back(point_at(add(v0, add(mul(e1, b1), mul(e2, b2))), normalized(cross(e1, e2))));
+  }
+  return out;
+}
+
+// Gather points as cl/gather_points.cl makes them for directly seen diffuse surfaces:
+// the G-buffer's hit, pos = v0 + b1 e1 + b2 e2, the geometric normal turned toward the
+// camera ray; `jitters` sub-pixel samples per pixel.
+std::vector<RgGatherPoint> camera_points(Context& ctx, const SceneSetup& s, int res, int jitters) {
+  const std::vector<RgTriangle>& tris = s.scene.triangles;
+  const RgCamera cam = make_camera(s.scene.camera, res, res);
+  GBufferPass pass(ctx, tris);
+  std::vector<RgGatherPoint> out;
+  for (int k = 0; k < jitters; ++k) {
+    const float jx = static_cast<float>((k % 2 + 0.5) / 2.0);
+    const float jy = static_cast<float>((k / 2 % 2 + 0.5) / 2.0);
+    const std::vector<GBufferTexel> texels =
+        pass.render(cam, jitters == 1 ? 0.5f : jx, jitters == 1 ? 0.5f : jy);
+    for (int py = 0; py < res; ++py)
+      for (int px = 0; px < res; ++px) {
+        const GBufferTexel& tx = texels[static_cast<std::size_t>(py * res + px)];
+        if (tx.triangle == GBufferTexel::kNone || !s.diffuse[tx.triangle]) continue;
+        const RgTriangle& t = tris[tx.triangle];
+        const D3 v0 = d3(t.v0), e1 = sub(d3(t.v1), v0), e2 = sub(d3(t.v2), v0);
+        const D3 pos = add(v0, add(mul(e1, tx.b1), mul(e2, tx.b2)));
+        D3 n = normalized(cross(e1, e2));
+        if (dot(n, sub(pos, d3(cam.eye))) > 0.0) n = mul(n, -1.0);
+        RgGatherPoint g = point_at(pos, n);
+        g.pixel = py * res + px;
+        g.triangle = static_cast<int32_t>(tx.triangle);
+        g.b1 = tx.b1;
+        g.b2 = tx.b2;
+        out.push_back(g);
+      }
+  }
+  return out;
+}
+
+struct Hit {
+  int triangle = -1;
+  double t = -1.0, b1 = 0.0, b2 = 0.0;
+};
+
+// Closest hit over all triangles, both faces, t > 0, Möller–Trumbore in double.
+Hit cast(const std::vector<RgTriangle>& tris, D3 o, D3 d) {
+  Hit best;
+  for (std::size_t i = 0; i < tris.size(); ++i) {
+    const D3 v0 = d3(tris[i].v0), e1 = sub(d3(tris[i].v1), v0), e2 = sub(d3(tris[i].v2), v0);
+    const D3 p = cross(d, e2);
+    const double det = dot(e1, p);
+    if (det == 0.0) continue;
+    const D3 s = sub(o, v0);
+    const double b1 = dot(s, p) / det;
+    if (b1 < 0.0 || b1 > 1.0) continue;
+    const D3 q = cross(s, e1);
+    const double b2 = dot(d, q) / det;
+    if (b2 < 0.0 || b1 + b2 > 1.0) continue;
+    const double t = dot(e2, q) / det;
+    if (t > 0.0 && (best.t < 0.0 || t < best.t)) best = {static_cast<int>(i), t, b1, b2};
+  }
+  return best;
+}
+
+// relMSE (DESIGN.md) of x against ref, and the largest |x - ref|.
+std::pair<double, double> rel_mse(const std::vector<float>& x, const std::vector<float>& ref) {
+  double sum = 0.0, worst = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double d = static_cast<double>(x[i]) - ref[i];
+    sum += d * d / (static_cast<double>(ref[i]) * ref[i] + 0.01);
+    worst = std::max(worst, std::abs(d));
+  }
+  return {x.empty() ? 0.0 : sum / static_cast<double>(x.size()), worst};
+}
+
+// (a) Furnace: inside the closed box [-1,1]^3 (walls facing inward), uniform E0 and
+// albedo a everywhere give every wall point sum_w (4/D) a E0 cos = a E0 Q(n), where
+// Q(n) = (4/D) sum over the directions above n of cos is the direction set's
+// quadrature of the hemisphere integral (exactly 1). Every direction from inside meets
+// some wall's front face, so the gather must reproduce a E0 Q(n) to float rounding
+// (1e-5), and Q(n) itself is within 1e-3 of 1 for D = 256 and 1e-4 for D = 1024.
+// Some points lie within 0.0005 .. 0.04 (0.04 .. 3 texels) of an edge or a corner.
+TEST(VkGather, FurnaceGivesAlbedoTimesIrradiance) {
+  const test::MemoryFiles files = test::furnace_scene("", 8, 1);
+  SceneSetup s = setup_of(load_scene_from(files, "f/scene.json"));
+  const std::vector<RgTriangle>& tris = s.scene.triangles;
+  ASSERT_EQ(tris.size(), 12u);
+  const D3 e0 = {1.0, 2.0, 3.0};
+  const double a[3] = {0.5, 0.3, 0.8};
+  for (std::size_t t = 0; t < tris.size(); ++t)
+    for (int c = 0; c < 3; ++c) s.albedo[3 * t + c] = static_cast<float>(a[c]);
+  const IrradianceLattice lattice =
+      synthetic_lattice(tris, std::vector<bool>(tris.size(), true), 0.3f, [&](D3) { return e0; });
+  // Wall points, some within a texel of edges and corners.
+  std::vector<RgGatherPoint> points = random_points(s, 400, 7);
+  for (int k = 0; k < 40; ++k) {
+    const double e =
+        0.0005 + 0.001 * k;  // 0.0005 .. 0.04: up to ~5 texels from the corner at res 256
+    points.push_back(point_at({-1.0 + e, -1.0, -1.0 + 2 * e}, {0, 1, 0}));
+    points.push_back(point_at({1.0, 0.3 - e, 1.0 - e}, {-1, 0, 0}));
+  }
+  Context ctx(VkOptions{.device = "", .validation = true});
+  for (GatherMethod method : {GatherMethod::lists, GatherMethod::peel}) {
+    FinalGather gather(ctx, tris, lattice, s.albedo, FinalGatherSettings{.method = method});
+    for (uint32_t d : {256u, 1024u}) {
+      const std::vector<GatherDirection> dirs = fibonacci_directions(d);
+      const std::vector<float> e = gather.irradiance(points, dirs);
+      ASSERT_EQ(e.size(), points.size() * 3);
+      double worst_q = 0.0, worst_gather = 0.0;
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        const D3 n = d3(points[i].normal);
+        double q = 0.0;
+        for (const GatherDirection& g : dirs) q += std::max(0.0, dot(n, d3(g.dir)));
+        q *= 4.0 / d;
+        worst_q = std::max(worst_q, std::abs(q - 1.0));
+        for (int c = 0; c < 3; ++c) {
+          const double want = a[c] * e0[c] * q;
+          worst_gather = std::max(worst_gather, std::abs(e[3 * i + c] - want) / want);
+        }
+      }
+      std::printf(
+          "furnace, %s, D=%u: worst |E - a E0 Q| / (a E0 Q) %.2e, worst |Q - 1| %.2e, %.3f s, "
+          "%u layers\n",
+          name_of(method), d, worst_gather, worst_q, gather.last_device_seconds(),
+          gather.last_layers());
+      EXPECT_LT(worst_gather, 1e-5) << name_of(method) << " D=" << d;
+      EXPECT_LT(worst_q, d == 256 ? 1e-3 : 1e-4) << "D=" << d;
+      // A convex box: every texel's line meets two walls, plus the walls' edges drawn as
+      // lines (final_gather.cpp) where they cross it.
+      EXPECT_GE(gather.last_layers(), 2u);
+    }
+  }
+  EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
+}
+
+// (b) The Cornell box against CPU ray casting, one direction at a time so every
+// (point, direction) pair is compared: 200 points on its surfaces, 64 directions, a
+// smooth lattice. The reference casts from the same origin x' = x + offset n (the
+// estimator's definition) in double over all triangles. A pair is "clean" when rays
+// parallel to it, shifted by one and by two texels (8 each around it, started as far
+// above x's plane as x' is) all hit the same triangle as the centre ray (or all miss): no
+// silhouette or edge within two texels (the reach of x's texel and of the fallback texels next to
+// it, gather_resolve.comp). Clean pairs must agree to 1e-3 relative; all but 1% of all pairs must
+// agree.
+TEST(VkGather, MatchesCpuRayCastOnCornellBox) {
+  const SceneSetup s = setup_of(load_scene(test::source_path("scenes/cornell-box")));
+  const std::vector<RgTriangle>& tris = s.scene.triangles;
+  const double scale = 556.0;
+  const IrradianceLattice lattice =
+      synthetic_lattice(tris, s.diffuse, 40.0f, [&](D3 p) { return smooth_field(p, scale); });
+  const std::vector<RgGatherPoint> points = random_points(s, 200, 11);
+  const std::vector<GatherDirection> dirs = fibonacci_directions(64);
+  Context ctx(VkOptions{.device = "", .validation = true});
+  for (GatherMethod method : {GatherMethod::lists, GatherMethod::peel}) {
+    FinalGather gather(ctx, tris, lattice, s.albedo, FinalGatherSettings{.method = method});
+    const double offset = gather.normal_offset();
+    const double texel = 2.0 * gather.radius() / (256 - 1);
+    int pairs = 0, clean = 0, clean_bad = 0, bad = 0, lit = 0;
+    double worst_clean = 0.0;
+    std::vector<double> sum_gpu(points.size(), 0.0), sum_cpu(points.size(), 0.0);
+    for (const GatherDirection& g : dirs) {
+      const std::vector<float> e = gather.irradiance(points, {g});
+      const D3 w = normalized(d3(g.dir));
+      // The view's plane, as final_gather.cpp builds it (any basis will do here).
+      const D3 helper = std::abs(w[0]) < 0.9 ? D3{1, 0, 0} : D3{0, 1, 0};
+      const D3 r = normalized(cross(w, helper)), u = cross(w, r);
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        const D3 n = d3(points[i].normal);
+        const double c = dot(n, w);
+        if (c <= 0.0) continue;
+        ++pairs;
+        const D3 o = add(d3(points[i].pos), mul(n, offset));
+        const Hit h = cast(tris, o, w);
+        double want = 0.0;  // channel 0
+        if (h.triangle >= 0) {
+          const RgTriangle& t = tris[static_cast<std::size_t>(h.triangle)];
+          const D3 nt = cross(sub(d3(t.v1), d3(t.v0)), sub(d3(t.v2), d3(t.v0)));
+          if (dot(nt, w) < 0.0)
+            want = 4.0 * c * s.albedo[3 * static_cast<std::size_t>(h.triangle)] *
+                   lattice.at(h.triangle, static_cast<float>(h.b1), static_cast<float>(h.b2)).x;
+        }
+        lit += want > 0.0;
+        bool is_clean = true;
+        for (int k = 0; k < 16 && is_clean; ++k) {
+          const double ang = k * std::numbers::pi / 4.0, reach = (k < 8 ? 1.0 : 2.0) * texel;
+          D3 shift = add(mul(r, reach * std::cos(ang)), mul(u, reach * std::sin(ang)));
+          shift = add(shift, mul(w, -dot(n, shift) / c));  // as far above x's plane as x' is
+          is_clean = cast(tris, add(o, shift), w).triangle == h.triangle;
+        }
+        const double got = e[3 * i];
+        const double err = std::abs(got - want) / std::max(want, 1e-3);
+        sum_gpu[i] += got;
+        sum_cpu[i] += want;
+        const bool same = err <= 1e-3;
+        bad += !same;
+        if (is_clean) {
+          ++clean;
+          worst_clean = std::max(worst_clean, err);
+          if (!same && ++clean_bad <= 5)
+            ADD_FAILURE() << name_of(method) << ": point " << i << " dir (" << w[0] << ", " << w[1]
+                          << ", " << w[2] << "): gather " << got << ", ray cast " << want
+                          << " (hit " << h.triangle << ")";
+        }
+      }
+    }
+    double worst_sum = 0.0;
+    for (std::size_t i = 0; i < points.size(); ++i)
+      if (sum_cpu[i] > 0.0)
+        worst_sum = std::max(worst_sum, std::abs(sum_gpu[i] - sum_cpu[i]) / sum_cpu[i]);
+    std::printf(
+        "cornell box vs ray cast, %s: %d pairs (%d lit), %d clean (worst rel err %.2e, %d off), "
+        "%d pairs off in all (%.2f%%); worst per-point sum error %.2e\n",
+        name_of(method), pairs, lit, clean, worst_clean, clean_bad, bad, 100.0 * bad / pairs,
+        worst_sum);
+    EXPECT_GT(lit, pairs / 2);
+    EXPECT_GT(clean, pairs * 7 / 10);
+    EXPECT_EQ(clean_bad, 0);
+    EXPECT_LE(bad, pairs / 100);
+  }
+  EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
+}
+
+// (c) Peeling and lists compute the same sum: on camera gather points of both Cornell
+// scenes (G-buffer, one point per pixel sample), with a smooth lattice, relMSE < 1e-4
+// between them (they are identical but at exact ties). RASTERGI_GATHER_BENCH=1 runs
+// the full size (256 x 256 x 4 points, D = 256) and prints the timings.
+TEST(VkGather, PeelAndListsAgreeOnCornellScenes) {
+  const bool bench = std::getenv("RASTERGI_GATHER_BENCH") != nullptr;
+  Context ctx(VkOptions{.device = "", .validation = true});
+  for (const char* name : {"cornell-box", "cornell-caustics"}) {
+    const SceneSetup s = setup_of(load_scene(test::source_path(std::string("scenes/") + name)));
+    const std::vector<RgTriangle>& tris = s.scene.triangles;
+    const glm::vec3 lo = s.scene.bounds_min(), hi = s.scene.bounds_max();
+    const double scale = glm::length(hi - lo);
+    const IrradianceLattice lattice =
+        synthetic_lattice(tris, s.diffuse, static_cast<float>(scale / 60.0),
+                          [&](D3 p) { return smooth_field(p, scale); });
+    const std::vector<RgGatherPoint> points =
+        camera_points(ctx, s, bench ? 256 : 128, bench ? 4 : 1);
+    const std::vector<GatherDirection> dirs = fibonacci_directions(bench ? 256 : 32);
+    std::vector<float> results[2];
+    for (GatherMethod method : {GatherMethod::lists, GatherMethod::peel}) {
+      FinalGather gather(ctx, tris, lattice, s.albedo, FinalGatherSettings{.method = method});
+      results[method == GatherMethod::peel] = gather.irradiance(points, dirs);
+      std::printf(
+          "%s, %s: %zu triangles, %zu points, D=%zu, res 256: %.3f s device, peak %.1f MiB, "
+          "%u layers, %u overflows\n",
+          name, name_of(method), tris.size(), points.size(), dirs.size(),
+          gather.last_device_seconds(), static_cast<double>(gather.last_peak_bytes()) / 1048576.0,
+          gather.last_layers(), gather.last_overflows());
+    }
+    const auto [rel, worst] = rel_mse(results[1], results[0]);
+    double mean = 0.0;
+    for (float v : results[0]) mean += v;
+    mean /= static_cast<double>(results[0].size());
+    std::printf("%s: peel vs lists relMSE %.2e, max |diff| %.2e (mean E %.3f)\n", name, rel, worst,
+                mean);
+    EXPECT_LT(rel, 1e-4) << name;
+    EXPECT_GT(mean, 0.01) << name;
+  }
+  EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
+}
+
+// (d) A node buffer far too small for one direction: every batch overflows, is detected
+// and rerun (fewer directions, then a larger buffer), and the result is the normal
+// run's, bit for bit (both add the directions in the same order).
+TEST(VkGather, ListOverflowIsDetectedAndRerun) {
+  const SceneSetup s = setup_of(load_scene(test::source_path("scenes/cornell-box")));
+  const std::vector<RgTriangle>& tris = s.scene.triangles;
+  const IrradianceLattice lattice =
+      synthetic_lattice(tris, s.diffuse, 40.0f, [&](D3 p) { return smooth_field(p, 556.0); });
+  Context ctx(VkOptions{.device = "", .validation = true});
+  const std::vector<RgGatherPoint> points = camera_points(ctx, s, 64, 1);
+  const std::vector<GatherDirection> dirs = fibonacci_directions(24);
+  FinalGather normal(ctx, tris, lattice, s.albedo, FinalGatherSettings{.res = 128});
+  const std::vector<float> want = normal.irradiance(points, dirs);
+  EXPECT_EQ(normal.last_overflows(), 0u);
+  FinalGather tiny(ctx, tris, lattice, s.albedo,
+                   FinalGatherSettings{.res = 128, .max_list_bytes = 8 * 1000});
+  uint32_t reported = 0;
+  const std::vector<float> got = tiny.irradiance(points, dirs, [&](uint32_t done, uint32_t total) {
+    EXPECT_EQ(total, dirs.size());
+    EXPECT_GT(done, reported);
+    reported = done;
+  });
+  EXPECT_EQ(reported, dirs.size());
+  std::printf("overflow: %u batches rerun, peak %.2f MiB (normal run %.2f MiB)\n",
+              tiny.last_overflows(), static_cast<double>(tiny.last_peak_bytes()) / 1048576.0,
+              static_cast<double>(normal.last_peak_bytes()) / 1048576.0);
+  EXPECT_GT(tiny.last_overflows(), 0u);
+  ASSERT_EQ(got.size(), want.size());
+  int differ = 0;
+  for (std::size_t i = 0; i < got.size(); ++i) differ += got[i] != want[i];
+  EXPECT_EQ(differ, 0);
+  EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
+}
+
+}  // namespace
+}  // namespace rg::vk

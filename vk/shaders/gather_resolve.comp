@@ -1,0 +1,273 @@
+#version 450
+// Final gather, resolve: for every gather point x and direction w with n_x.w > 0, the
+// nearest surface beyond x along w among the triangles rasterized into x's texel, and
+// its radiance albedo/pi * E (the irradiance lattice) times the weight (4 pi / D) cos.
+// One invocation per point, so it updates its own elements without atomics.
+//
+// Candidates: the triangles rasterized into x's texel and, where those give no exact
+// hit (within a texel of a concave edge the texel centre's line can pass outside the
+// corner; at a silhouette it can miss the surface the ray meets), those of the three
+// texels next to it (the 2x2 block of texel centres around x). See consider().
+//
+// Modes (push constant `mode`):
+//   0 lists: for each direction of the batch, walk x's texel list, keep the nearest
+//     candidate, add its radiance (skipped whole when the node buffer overflowed);
+//   1 peel merge: fold one peeled layer's triangle at x's texel into x's nearest-so-far
+//     state for the direction;
+//   2 peel shade: add the radiance of the state's triangle, reset the state.
+// Both methods add a direction's contribution to irradiance[i] one direction after the
+// other, so their sums are rounded alike and the batching changes nothing.
+
+layout(local_size_x = 64) in;
+
+struct GatherPoint {  // RgGatherPoint, std430: each vec3 and the scalar after it pack
+  vec3 pos;
+  int pixel;
+  vec3 normal;
+  int triangle;
+  vec3 weight;
+  float b1;
+  vec3 albedo;
+  float b2;
+};
+struct Triangle {  // RgTriangle
+  vec4 v0;
+  vec4 v1;
+  vec4 v2;
+};
+struct Shade {       // per scene triangle
+  vec4 albedo;       // rgb: albedo (0 for mirror and glass)
+  uvec4 lattice;     // x: first lattice sample, y: level n (0: no lattice)
+};
+struct Frame {  // a direction's view, the floats gather_ortho.vert projected with
+  vec4 right;
+  vec4 up;
+  vec4 forward;
+  vec4 centre;
+};
+
+layout(std430, binding = 0) readonly buffer Points { GatherPoint points[]; };
+layout(std430, binding = 1) buffer Irradiance { vec4 irradiance[]; };
+// Peel: the nearest so far, (lambda bits, triangle + 1) in x's texel, then in the fallback.
+layout(std430, binding = 2) buffer State { uvec4 state[]; };
+layout(std430, binding = 3) readonly buffer Triangles { Triangle tris[]; };
+layout(std430, binding = 4) readonly buffer Shades { Shade shades[]; };
+layout(std430, binding = 5) readonly buffer Lattice { float lattice[]; };  // RGB per sample
+layout(std430, binding = 6) readonly buffer Frames { Frame frames[]; };
+layout(binding = 7, r32ui) readonly uniform uimage2DArray heads;
+layout(binding = 8) uniform usampler2DArray layers;  // peel keys (depth bits, triangle + 1)
+layout(std430, binding = 9) readonly buffer Nodes { uvec2 nodes[]; };
+layout(std430, binding = 10) buffer Counters { uint counters[]; };  // [0] nodes, [1] longest list
+
+layout(push_constant) uniform Push {
+  uint mode;
+  uint first_dir;   // in frames[]
+  uint count;       // directions of the batch (mode 0); heads layer k is first_dir + k
+  uint num_points;  // of this chunk
+  uint layer;       // peel: the layer of `layers` to merge
+  uint capacity;    // lists: node capacity
+  uint res;
+  float weight;     // 4 / D: (4 pi / D) * (1 / pi) of albedo / pi
+  float offset;     // normal offset of the ray origin, world units
+  float texel;      // a texel's width, world units
+} pc;
+
+const uint kModeLists = 0u;
+const uint kModePeelMerge = 1u;
+const uint kModePeelShade = 2u;
+const uint kInfBits = 0x7f800000u;  // +infinity: no candidate yet
+
+// x's texel in the direction's grid and the three texels next to it on the side of x's
+// position in it (the 2x2 block of texel centres around x): the fallback. Texels
+// outside the grid are (-1, -1).
+ivec2 inside(ivec2 t) {
+  return t.x >= 0 && t.y >= 0 && t.x < int(pc.res) && t.y < int(pc.res) ? t : ivec2(-1);
+}
+void texels_of(Frame f, vec3 p, out ivec2 t[4]) {
+  vec3 q = p - f.centre.xyz;
+  vec2 uv = vec2(dot(f.right.xyz, q) * f.centre.w + f.right.w,
+                 dot(f.up.xyz, q) * f.centre.w + f.up.w);
+  vec2 cell = floor(uv);
+  ivec2 t0 = ivec2(cell);
+  ivec2 side = ivec2(uv.x - cell.x < 0.5 ? -1 : 1, uv.y - cell.y < 0.5 ? -1 : 1);
+  t[0] = inside(t0);
+  t[1] = inside(t0 + ivec2(side.x, 0));
+  t[2] = inside(t0 + ivec2(0, side.y));
+  t[3] = inside(t0 + side);
+}
+
+// Folds triangle t into the nearest-so-far (best, best_t = triangle + 1, bit 31 set when
+// the ray meets t's plane outside t). The ray meets t's plane at lambda along w; the hit
+// is "inside" when it is within a quarter texel of t (so shared edges belong to both
+// triangles). An inside hit beats any plane-only one, then the smaller lambda, then the
+// smaller triangle: the same result in any order of candidates. With the triangles'
+// edges rasterized as lines too (final_gather.cpp), the triangle a ray meets is among
+// the candidates of x's texel or of the three next to it, also when it is seen edge-on.
+const uint kPlaneOnly = 0x80000000u;
+void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
+  vec3 v0 = tris[t].v0.xyz;
+  vec3 e1 = tris[t].v1.xyz - v0, e2 = tris[t].v2.xyz - v0;
+  vec3 n = cross(e1, e2);
+  float dn = dot(n, w);
+  if (dn == 0.0) return;  // parallel or degenerate: never met
+  float lambda = dot(n, v0 - p) / dn;
+  if (!(lambda > 0.0)) return;
+  vec3 h = p + lambda * w - v0;
+  float d00 = dot(e1, e1), d01 = dot(e1, e2), d11 = dot(e2, e2);
+  float d20 = dot(h, e1), d21 = dot(h, e2);
+  float den = d00 * d11 - d01 * d01;
+  float b1 = (d11 * d20 - d01 * d21) / den, b2 = (d00 * d21 - d01 * d20) / den;
+  // "Inside": the hit is within a quarter texel of t (the barycentrics clamped to t give
+  // a nearby point of it), so the coplanar neighbour of the triangle the ray meets, seen
+  // through a texel centre across their shared edge or vertex, counts as met too.
+  float c1 = max(b1, 0.0), c2 = max(b2, 0.0);
+  float cs = c1 + c2;
+  if (cs > 1.0) {
+    c1 /= cs;
+    c2 /= cs;
+  }
+  vec3 off = (b1 - c1) * e1 + (b2 - c2) * e2;
+  bool inside_t = dot(off, off) <= 0.0625 * pc.texel * pc.texel;
+  uint key = (t + 1u) | (inside_t ? 0u : kPlaneOnly);
+  bool best_inside = best_t != 0u && (best_t & kPlaneOnly) == 0u;
+  bool better;
+  if (best_t == 0u)
+    better = true;
+  else if (inside_t != best_inside)
+    better = inside_t;
+  else
+    better = lambda < best || (lambda == best && (key & ~kPlaneOnly) < (best_t & ~kPlaneOnly));
+  if (better) {
+    best = lambda;
+    best_t = key;
+  }
+}
+
+// The surface the ray meets, from the best of x's own texel (own) and of the three
+// next to it (fb): the nearer inside hit of the two; else a plane-only hit of x's own
+// texel, else of the others (within a texel of a concave edge x's texel centre's line
+// passes outside the corner). Returns triangle + 1 (0: none) and sets lambda.
+uint pick(float own, uint own_t, float fb, uint fb_t, out float lambda) {
+  bool own_in = own_t != 0u && (own_t & kPlaneOnly) == 0u;
+  bool fb_in = fb_t != 0u && (fb_t & kPlaneOnly) == 0u;
+  bool use_own = own_in ? !(fb_in && (fb < own || (fb == own && fb_t < own_t)))
+                        : (!fb_in && own_t != 0u);
+  lambda = use_own ? own : fb;
+  return (use_own ? own_t : fb_t) & ~kPlaneOnly;
+}
+
+// IrradianceLattice::at (host/irradiance_lattice.cpp), the same steps in float.
+vec3 lattice_sample(uint first, uint n, uint i, uint j) {
+  uint k = first + i * (n + 1u) - (i * (i - 1u)) / 2u + j;
+  return vec3(lattice[3u * k], lattice[3u * k + 1u], lattice[3u * k + 2u]);
+}
+vec3 lattice_at(uint first, uint n, float b1, float b2) {
+  float fn = float(n);
+  float x = clamp(b1, 0.0, 1.0) * fn, y = clamp(b2, 0.0, 1.0) * fn;
+  uint i = min(uint(x), n - 1u);
+  uint j = min(uint(y), n - 1u - i);
+  float fx = x - float(i), fy = y - float(j);
+  if (fx + fy <= 1.0 || i + j + 1u >= n)
+    return (1.0 - fx - fy) * lattice_sample(first, n, i, j) +
+           fx * lattice_sample(first, n, i + 1u, j) + fy * lattice_sample(first, n, i, j + 1u);
+  return (fx + fy - 1.0) * lattice_sample(first, n, i + 1u, j + 1u) +
+         (1.0 - fx) * lattice_sample(first, n, i, j + 1u) +
+         (1.0 - fy) * lattice_sample(first, n, i + 1u, j);
+}
+
+// albedo * E at p + lambda w on triangle t if its front face looks back along w, else 0
+// (a back face occludes but gives nothing). The barycentrics are clamped to the
+// triangle: the hit is on t's plane, within a texel of t.
+vec3 radiance(uint t, vec3 p, vec3 w, float lambda) {
+  uint n = shades[t].lattice.y;
+  if (n == 0u) return vec3(0.0);
+  vec3 v0 = tris[t].v0.xyz;
+  vec3 e1 = tris[t].v1.xyz - v0, e2 = tris[t].v2.xyz - v0;
+  if (dot(cross(e1, e2), w) >= 0.0) return vec3(0.0);
+  vec3 h = p + lambda * w - v0;
+  float d00 = dot(e1, e1), d01 = dot(e1, e2), d11 = dot(e2, e2);
+  float d20 = dot(h, e1), d21 = dot(h, e2);
+  float den = d00 * d11 - d01 * d01;
+  float b1 = max((d11 * d20 - d01 * d21) / den, 0.0);
+  float b2 = max((d00 * d21 - d01 * d20) / den, 0.0);
+  float sum = b1 + b2;
+  if (sum > 1.0) {
+    b1 /= sum;
+    b2 /= sum;
+  }
+  return shades[t].albedo.rgb * lattice_at(shades[t].lattice.x, n, b1, b2);
+}
+
+// The nearest candidate in one texel's list, and the list's length.
+uint walk(ivec2 t, uint k, vec3 p, vec3 w, inout float best, inout uint best_t) {
+  if (t.x < 0) return 0u;
+  uint node = imageLoad(heads, ivec3(t, int(k))).r;
+  uint len = 0u;
+  while (node != 0u) {
+    uvec2 nd = nodes[node - 1u];
+    consider(nd.x, p, w, best, best_t);
+    node = nd.y;
+    ++len;
+  }
+  return len;
+}
+
+// Folds one peeled layer's triangle at texel t into (best, best_t).
+void merge_layer(ivec2 t, vec3 p, vec3 w, inout float best, inout uint best_t) {
+  if (t.x < 0) return;
+  uint id = texelFetch(layers, ivec3(t, int(pc.layer)), 0).y;
+  if (id != 0u) consider(id - 1u, p, w, best, best_t);
+}
+
+void main() {
+  uint i = gl_GlobalInvocationID.x;
+  if (i >= pc.num_points) return;
+  vec3 nx = normalize(points[i].normal);
+  vec3 p = points[i].pos + nx * pc.offset;  // the rays' origin x' (final_gather.cpp)
+
+  if (pc.mode == kModeLists) {
+    if (counters[0] > pc.capacity) return;  // overflow: the host reruns this batch
+    vec3 e = irradiance[i].rgb;
+    uint longest = 0u;
+    for (uint k = 0u; k < pc.count; ++k) {
+      Frame f = frames[pc.first_dir + k];
+      vec3 w = f.forward.xyz;
+      float c = dot(nx, w);
+      if (c <= 0.0) continue;
+      ivec2 t[4];
+      texels_of(f, p, t);
+      float best = uintBitsToFloat(kInfBits), fb = uintBitsToFloat(kInfBits);
+      uint best_t = 0u, fb_t = 0u;
+      longest = max(longest, walk(t[0], k, p, w, best, best_t));
+      for (int j = 1; j < 4; ++j) walk(t[j], k, p, w, fb, fb_t);
+      float lambda;
+      uint hit = pick(best, best_t, fb, fb_t, lambda);
+      if (hit != 0u) e += (pc.weight * c) * radiance(hit - 1u, p, w, lambda);
+    }
+    irradiance[i].rgb = e;
+    if (longest > counters[1]) atomicMax(counters[1], longest);
+    return;
+  }
+
+  Frame f = frames[pc.first_dir];
+  vec3 w = f.forward.xyz;
+  float c = dot(nx, w);
+  if (c <= 0.0) return;  // neither merged nor shaded: its state stays empty
+  uvec4 s = state[i];
+  if (pc.mode == kModePeelMerge) {
+    ivec2 t[4];
+    texels_of(f, p, t);
+    float best = uintBitsToFloat(s.x), fallback = uintBitsToFloat(s.z);
+    uint best_t = s.y, fallback_t = s.w;
+    merge_layer(t[0], p, w, best, best_t);
+    for (int j = 1; j < 4; ++j) merge_layer(t[j], p, w, fallback, fallback_t);
+    uvec4 next = uvec4(floatBitsToUint(best), best_t, floatBitsToUint(fallback), fallback_t);
+    if (next != s) state[i] = next;
+  } else if (pc.mode == kModePeelShade) {
+    if (s.y == 0u && s.w == 0u) return;
+    state[i] = uvec4(kInfBits, 0u, kInfBits, 0u);
+    float lambda;
+    uint hit = pick(uintBitsToFloat(s.x), s.y, uintBitsToFloat(s.z), s.w, lambda);
+    irradiance[i].rgb += (pc.weight * c) * radiance(hit - 1u, p, w, lambda);
+  }
+}
