@@ -117,7 +117,7 @@ void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
   float d20 = dot(h, e1), d21 = dot(h, e2);
   float den = d00 * d11 - d01 * d01;
   float b1 = (d11 * d20 - d01 * d21) / den, b2 = (d00 * d21 - d01 * d20) / den;
-  // "Inside": the hit is within a quarter texel of t (the barycentrics clamped to t give
+  // "Inside": the hit is within half a texel of t (the barycentrics clamped to t give
   // a nearby point of it), so the coplanar neighbour of the triangle the ray meets, seen
   // through a texel centre across their shared edge or vertex, counts as met too.
   float c1 = max(b1, 0.0), c2 = max(b2, 0.0);
@@ -127,7 +127,7 @@ void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
     c2 /= cs;
   }
   vec3 off = (b1 - c1) * e1 + (b2 - c2) * e2;
-  bool inside_t = dot(off, off) <= 0.0625 * pc.texel * pc.texel;
+  bool inside_t = dot(off, off) <= 0.25 * pc.texel * pc.texel;
   uint key = (t + 1u) | (inside_t ? 0u : kPlaneOnly);
   bool best_inside = best_t != 0u && (best_t & kPlaneOnly) == 0u;
   bool better;
