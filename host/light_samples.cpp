@@ -1,6 +1,7 @@
 // Light point sampling for the shadow-map direct term.
 #include "light_samples.h"
 
+#include <algorithm>
 #include <cmath>
 #include <glm/glm.hpp>
 #include <random>
@@ -53,8 +54,14 @@ std::vector<RgLightSample> light_samples(const Scene& scene, const SceneArrays& 
     const double su = std::sqrt(h1);
     const float b0 = static_cast<float>(1.0 - su), b1 = static_cast<float>(h2 * su);
     const glm::vec3 v0 = vec(t.v0), v1 = vec(t.v1), v2 = vec(t.v2);
-    const glm::vec3 y = b0 * v0 + b1 * v1 + (1.0f - b0 - b1) * v2;
     const glm::vec3 n = glm::normalize(glm::cross(v1 - v0, v2 - v0));
+    // Just off the light's surface, as the path tracer's shadow rays start: rounded to
+    // float far from the origin, the point would sit a few ulps on either side of its
+    // own triangle's plane, and the shadow test would see the light occlude itself.
+    const glm::vec3 on = b0 * v0 + b1 * v1 + (1.0f - b0 - b1) * v2;
+    const float eps =
+        a.ray_epsilon + 4e-6f * std::max({std::fabs(on.x), std::fabs(on.y), std::fabs(on.z)});
+    const glm::vec3 y = on + n * eps;
     const RgMaterial& m = scene.materials[a.tri_material[l.triangle]];
     // Radiance over the sample's area pdf (p / area) and the sample count.
     const double scale = l.area / (p * count);

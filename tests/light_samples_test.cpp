@@ -27,7 +27,7 @@ TEST(LightSamples, OnTheLightsAndUnbiased) {
     double sum = 0.0;
     for (const RgLightSample& x : v) {
       sum += x.power[0];
-      // On a light triangle's plane and inside it, facing its normal.
+      // On a light triangle (just in front of it) and facing its normal.
       bool on_some = false;
       for (const RgLight& l : a.lights) {
         const RgTriangle& t = a.tris[l.triangle];
@@ -40,7 +40,9 @@ TEST(LightSamples, OnTheLightsAndUnbiased) {
                     s1 = glm::dot(glm::cross(v2 - v1, p - v1), n3),
                     s2 = glm::dot(glm::cross(v0 - v2, p - v2), n3);
         const float tol = -1e-4f * a2 * a2;
-        if (std::fabs(d) < 1e-3f && s0 >= tol && s1 >= tol && s2 >= tol) {
+        // Just in front of the light (light_samples offsets it by the ray epsilon).
+        const float off = a.ray_epsilon + 4e-6f * 600.0f;
+        if (d > 0.0f && d <= 1.01f * off && s0 >= tol && s1 >= tol && s2 >= tol) {
           on_some = true;
           EXPECT_NEAR(glm::dot(n3 / a2, glm::vec3(x.normal[0], x.normal[1], x.normal[2])), 1.0f,
                       1e-5f);

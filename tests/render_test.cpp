@@ -325,6 +325,36 @@ TEST(Render, SelectiveAaLowersTheErrorOnEdgePixels) {
   }
 }
 
+// The Cornell box translated by 1e5 and scaled by 1e-3 and 1e3, camera with it: every
+// epsilon is relative to the scene (or to the coordinates' magnitude), so the direct
+// term is the same image. Measured: 2e-6 (translated), ~1e-7 (scaled); before the light
+// samples were lifted off their triangle, the translated box lost 6% of its direct
+// light to the light occluding itself (relMSE 4.6e-4).
+TEST(Render, TranslatedAndScaledCornellBoxGivesTheSameDirectTerm) {
+  const Scene base = load_scene(test::source_path("scenes/cornell-box"));
+  RenderOptions o = few_photons();
+  o.light_samples = 16;
+  o.directions = 8;
+  const Image ref = render_checked(base, o).terms[RG_TERM_DIRECT];
+  for (auto [scale, shift] :
+       {std::pair{1.0f, 1e5f}, std::pair{1e-3f, 0.0f}, std::pair{1e3f, 0.0f}}) {
+    Scene s = base;
+    auto move = [&](float* v) {
+      for (int c = 0; c < 3; ++c) v[c] = v[c] * scale + shift;
+    };
+    for (RgTriangle& t : s.triangles) {
+      move(t.v0);
+      move(t.v1);
+      move(t.v2);
+    }
+    for (glm::vec3* p : {&s.camera.eye, &s.camera.look_at}) *p = *p * scale + glm::vec3(shift);
+    const double e = relmse(render_checked(s, o).terms[RG_TERM_DIRECT], ref);
+    std::printf("cornell-box x %g + %g: direct relMSE %.3g against the original\n", scale, shift,
+                e);
+    EXPECT_LT(e, 1e-4) << scale << " " << shift;
+  }
+}
+
 // An axis-aligned box's six faces as OBJ quads, facing in or out.
 std::string box_obj(const float lo[3], const float hi[3], bool inward, int& nv,
                     bool open_top = false) {
