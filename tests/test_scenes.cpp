@@ -5,21 +5,6 @@
 #include <sstream>
 
 namespace rg::test {
-namespace {
-
-using V = std::array<double, 3>;
-V sub(V a, V b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-V cross(V a, V b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double dot(V a, V b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-}  // namespace
-
 MemoryFiles furnace_scene(const std::string& inner, int res, int spp) {
   std::ostringstream obj;
   obj << "mtllib f.mtl\nusemtl wall\n";
@@ -27,7 +12,7 @@ MemoryFiles furnace_scene(const std::string& inner, int res, int spp) {
   for (int axis = 0; axis < 3; ++axis)
     for (int sign : {-1, 1}) {
       int a = (axis + 1) % 3, b = (axis + 2) % 3;
-      std::array<V, 4> q;
+      std::array<D3, 4> q;
       const int uv[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
       for (int i = 0; i < 4; ++i) {
         q[i] = {0, 0, 0};
@@ -35,22 +20,22 @@ MemoryFiles furnace_scene(const std::string& inner, int res, int spp) {
         q[i][a] = uv[i][0];
         q[i][b] = uv[i][1];
       }
-      V n = cross(sub(q[1], q[0]), sub(q[2], q[0]));
+      D3 n = cross(sub(q[1], q[0]), sub(q[2], q[0]));
       if (n[axis] * sign > 0) std::swap(q[1], q[3]);  // face inward
-      for (const V& p : q) obj << "v " << p[0] << " " << p[1] << " " << p[2] << "\n";
+      for (const D3& p : q) obj << "v " << p[0] << " " << p[1] << " " << p[2] << "\n";
       obj << "f " << nv + 1 << " " << nv + 2 << " " << nv + 3 << " " << nv + 4 << "\n";
       nv += 4;
     }
   if (!inner.empty()) {
     obj << "usemtl " << inner << "\n";
-    const V oc[6] = {{0.3, 0, 0},  {-0.3, 0, 0}, {0, 0.3, 0},
-                     {0, -0.3, 0}, {0, 0, 0.3},  {0, 0, -0.3}};
+    const D3 oc[6] = {{0.3, 0, 0},  {-0.3, 0, 0}, {0, 0.3, 0},
+                      {0, -0.3, 0}, {0, 0, 0.3},  {0, 0, -0.3}};
     const int faces[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
                              {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
-    for (const V& p : oc) obj << "v " << p[0] << " " << p[1] << " " << p[2] << "\n";
+    for (const D3& p : oc) obj << "v " << p[0] << " " << p[1] << " " << p[2] << "\n";
     for (const auto& f : faces) {
-      V c = {oc[f[0]][0] + oc[f[1]][0] + oc[f[2]][0], oc[f[0]][1] + oc[f[1]][1] + oc[f[2]][1],
-             oc[f[0]][2] + oc[f[1]][2] + oc[f[2]][2]};
+      D3 c = {oc[f[0]][0] + oc[f[1]][0] + oc[f[2]][0], oc[f[0]][1] + oc[f[1]][1] + oc[f[2]][1],
+              oc[f[0]][2] + oc[f[1]][2] + oc[f[2]][2]};
       bool out = dot(cross(sub(oc[f[1]], oc[f[0]]), sub(oc[f[2]], oc[f[0]])), c) > 0;
       obj << "f " << nv + 1 + f[0] << " " << nv + 1 + (out ? f[1] : f[2]) << " "
           << nv + 1 + (out ? f[2] : f[1]) << "\n";
@@ -67,6 +52,31 @@ MemoryFiles furnace_scene(const std::string& inner, int res, int spp) {
       std::to_string(res) + ", " + std::to_string(res) + R"(], "render": {"spp": )" +
       std::to_string(spp) + "}}";
   return m;
+}
+
+CpuHit cpu_cast(const std::vector<RgTriangle>& tris, D3 o, D3 d) {
+  CpuHit best;
+  for (std::size_t i = 0; i < tris.size(); ++i) {
+    const D3 v0 = d3(tris[i].v0), e1 = sub(d3(tris[i].v1), v0), e2 = sub(d3(tris[i].v2), v0);
+    const D3 p = cross(d, e2);
+    const double det = dot(e1, p);
+    if (det == 0.0) continue;
+    const D3 s = sub(o, v0);
+    const double b1 = dot(s, p) / det;
+    if (b1 < 0.0 || b1 > 1.0) continue;
+    const D3 q = cross(s, e1);
+    const double b2 = dot(d, q) / det;
+    if (b2 < 0.0 || b1 + b2 > 1.0) continue;
+    const double t = dot(e2, q) / det;
+    if (t > 0.0 && (best.t < 0.0 || t < best.t)) best = {static_cast<int>(i), t, b1, b2};
+  }
+  return best;
+}
+
+std::string joined(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const std::string& l : lines) s += l + "\n";
+  return s;
 }
 
 std::string source_path(const std::string& rel) {

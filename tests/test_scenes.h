@@ -2,8 +2,10 @@
 // the analytic furnace boxes.
 #pragma once
 
+#include <array>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "error.h"
 #include "scene.h"
@@ -30,5 +32,33 @@ MemoryFiles furnace_scene(const std::string& inner, int res, int spp);
 
 // The repository's scene folder, e.g. source_path("scenes/cornell-box").
 std::string source_path(const std::string& rel);
+
+// Double-precision vectors for the CPU oracles the device tests compare against.
+using D3 = std::array<double, 3>;
+inline D3 sub(D3 a, D3 b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+inline D3 cross(D3 a, D3 b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+inline double dot(D3 a, D3 b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+inline D3 d3(const float* v) {
+  return {v[0], v[1], v[2]};
+}
+
+struct CpuHit {
+  int triangle = -1;  // index into the triangles, or -1 for a miss
+  double t = -1.0, b1 = 0.0, b2 = 0.0;
+};
+
+// Closest hit over all triangles, both faces, t > 0, Moller-Trumbore in double: with
+// float vertices the double arithmetic decides each edge far more finely than a
+// rasterizer or a float kernel, so it serves as the truth.
+CpuHit cpu_cast(const std::vector<RgTriangle>& tris, D3 o, D3 d);
+
+// Validation messages, one a line, for a failure message.
+std::string joined(const std::vector<std::string>& lines);
 
 }  // namespace rg::test

@@ -28,36 +28,17 @@
 namespace rg::vk {
 namespace {
 
-using D3 = std::array<double, 3>;
+using namespace rg::test;
 
-D3 sub(D3 a, D3 b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
 D3 add(D3 a, D3 b) {
   return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
 }
 D3 mul(D3 a, double s) {
   return {a[0] * s, a[1] * s, a[2] * s};
 }
-D3 cross(D3 a, D3 b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double dot(D3 a, D3 b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
 D3 normalized(D3 a) {
   return mul(a, 1.0 / std::sqrt(dot(a, a)));
 }
-D3 d3(const float* v) {
-  return {v[0], v[1], v[2]};
-}
-
-std::string joined(const std::vector<std::string>& lines) {
-  std::string s;
-  for (const std::string& l : lines) s += l + "\n";
-  return s;
-}
-
 const char* name_of(GatherMethod m) {
   return m == GatherMethod::peel ? "peel" : "lists";
 }
@@ -210,31 +191,6 @@ std::vector<RgGatherPoint> camera_points(Context& ctx, const SceneSetup& s, int 
   return out;
 }
 
-struct Hit {
-  int triangle = -1;
-  double t = -1.0, b1 = 0.0, b2 = 0.0;
-};
-
-// Closest hit over all triangles, both faces, t > 0, Möller–Trumbore in double.
-Hit cast(const std::vector<RgTriangle>& tris, D3 o, D3 d) {
-  Hit best;
-  for (std::size_t i = 0; i < tris.size(); ++i) {
-    const D3 v0 = d3(tris[i].v0), e1 = sub(d3(tris[i].v1), v0), e2 = sub(d3(tris[i].v2), v0);
-    const D3 p = cross(d, e2);
-    const double det = dot(e1, p);
-    if (det == 0.0) continue;
-    const D3 s = sub(o, v0);
-    const double b1 = dot(s, p) / det;
-    if (b1 < 0.0 || b1 > 1.0) continue;
-    const D3 q = cross(s, e1);
-    const double b2 = dot(d, q) / det;
-    if (b2 < 0.0 || b1 + b2 > 1.0) continue;
-    const double t = dot(e2, q) / det;
-    if (t > 0.0 && (best.t < 0.0 || t < best.t)) best = {static_cast<int>(i), t, b1, b2};
-  }
-  return best;
-}
-
 // relMSE (DESIGN.md) of x against ref, and the largest |x - ref|.
 std::pair<double, double> rel_mse(const std::vector<float>& x, const std::vector<float>& ref) {
   double sum = 0.0, worst = 0.0;
@@ -343,7 +299,7 @@ TEST(VkGather, MatchesCpuRayCastOnCornellBox) {
         if (c <= 0.0) continue;
         ++pairs;
         const D3 o = add(d3(points[i].pos), mul(n, offset));
-        const Hit h = cast(tris, o, w);
+        const CpuHit h = cpu_cast(tris, o, w);
         double want = 0.0;  // channel 0
         if (h.triangle >= 0) {
           const RgTriangle& t = tris[static_cast<std::size_t>(h.triangle)];
@@ -358,7 +314,7 @@ TEST(VkGather, MatchesCpuRayCastOnCornellBox) {
           const double ang = k * std::numbers::pi / 4.0, reach = (k < 8 ? 1.0 : 2.0) * texel;
           D3 shift = add(mul(r, reach * std::cos(ang)), mul(u, reach * std::sin(ang)));
           shift = add(shift, mul(w, -dot(n, shift) / c));  // as far above x's plane as x' is
-          is_clean = cast(tris, add(o, shift), w).triangle == h.triangle;
+          is_clean = cpu_cast(tris, add(o, shift), w).triangle == h.triangle;
         }
         const double got = e[3 * i];
         const double err = std::abs(got - want) / std::max(want, 1e-3);

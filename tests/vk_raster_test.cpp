@@ -21,53 +21,7 @@
 namespace rg::vk {
 namespace {
 
-using D3 = std::array<double, 3>;
-
-D3 sub(D3 a, D3 b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-D3 cross(D3 a, D3 b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double dot(D3 a, D3 b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-D3 d3(const float* v) {
-  return {v[0], v[1], v[2]};
-}
-
-std::string joined(const std::vector<std::string>& lines) {
-  std::string s;
-  for (const std::string& l : lines) s += l + "\n";
-  return s;
-}
-
-struct Hit {
-  uint32_t triangle = GBufferTexel::kNone;
-  double t = -1.0, b1 = 0.0, b2 = 0.0;
-};
-
-// Closest hit over all triangles, both faces, Möller–Trumbore in double: with float
-// input vertices the double arithmetic decides each edge far more finely than the
-// rasterizer's 8 sub-pixel bits, so it serves as the truth.
-Hit cast(const std::vector<RgTriangle>& tris, D3 o, D3 d) {
-  Hit best;
-  for (std::size_t i = 0; i < tris.size(); ++i) {
-    const D3 v0 = d3(tris[i].v0), e1 = sub(d3(tris[i].v1), v0), e2 = sub(d3(tris[i].v2), v0);
-    const D3 p = cross(d, e2);
-    const double det = dot(e1, p);
-    if (det == 0.0) continue;
-    const D3 s = sub(o, v0);
-    const double b1 = dot(s, p) / det;
-    if (b1 < 0.0 || b1 > 1.0) continue;
-    const D3 q = cross(s, e1);
-    const double b2 = dot(d, q) / det;
-    if (b2 < 0.0 || b1 + b2 > 1.0) continue;
-    const double t = dot(e2, q) / det;
-    if (t > 0.0 && (best.t < 0.0 || t < best.t)) best = {static_cast<uint32_t>(i), t, b1, b2};
-  }
-  return best;
-}
+using namespace rg::test;
 
 // The scene moved and scaled, camera with it: the G-buffer may depend on neither.
 struct Placement {
@@ -105,13 +59,13 @@ TEST_P(VkRasterGBuffer, MatchesCpuRayCastOnCornellBox) {
       D3 dir;
       for (int a = 0; a < 3; ++a)
         dir[a] = cam.forward[a] + (2.0 * u - 1.0) * cam.right[a] + (1.0 - 2.0 * v) * cam.up[a];
-      const Hit want = cast(scene.triangles, d3(cam.eye), dir);
+      const CpuHit want = cpu_cast(scene.triangles, d3(cam.eye), dir);
       const GBufferTexel& got = texels[static_cast<std::size_t>(py * res + px)];
-      if (got.triangle != want.triangle) {
+      if (static_cast<int>(got.triangle) != want.triangle) {  // kNone is -1
         ++id_mismatches;
         continue;
       }
-      if (want.triangle == GBufferTexel::kNone) {
+      if (want.triangle < 0) {
         EXPECT_EQ(got.t, -1.0f);
         continue;
       }
