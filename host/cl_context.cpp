@@ -10,6 +10,7 @@
 
 #include "embedded_files.h"
 #include "error.h"
+#include "trace.h"
 
 namespace rg {
 namespace {
@@ -156,6 +157,7 @@ ClContext::ClContext(const ClOptions& options) {
   const Found& f = choose(all, options.device);
   info_ = f.info;
   device_ = f.id;
+  queue_name_ = options.queue_name;
   cl_int err = CL_SUCCESS;
   context_ = ClContextHandle(clCreateContext(nullptr, 1, &device_, nullptr, nullptr, &err));
   CL_CHECK(err);
@@ -208,14 +210,22 @@ void ClContext::read(const ClMem& m, void* dst, std::size_t bytes) const {
 double ClContext::run(const ClKernel& k, std::size_t global) const {
   global = std::max<std::size_t>(global, 1);
   cl_event ev = nullptr;
+  const double submit_us = trace::now_us();
   CL_CHECK(
       clEnqueueNDRangeKernel(queue_.get(), k.get(), 1, nullptr, &global, nullptr, 0, nullptr, &ev));
   ClEvent event(ev);
   CL_CHECK(clWaitForEvents(1, &ev));
+  const double done_us = trace::now_us();
   cl_ulong t0 = 0, t1 = 0;
   CL_CHECK(clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_START, sizeof t0, &t0, nullptr));
   CL_CHECK(clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_END, sizeof t1, &t1, nullptr));
-  return static_cast<double>(t1 - t0) * 1e-9;
+  const double seconds = static_cast<double>(t1 - t0) * 1e-9;
+  if (trace::enabled()) {
+    char name[256] = {};
+    CL_CHECK(clGetKernelInfo(k.get(), CL_KERNEL_FUNCTION_NAME, sizeof name - 1, name, nullptr));
+    trace::device_slice(trace::Kind::opencl, queue_name_, name, submit_us, done_us, seconds);
+  }
+  return seconds;
 }
 
 ClKernel make_kernel(const ClProgram& program, const char* name) {

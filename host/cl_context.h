@@ -51,6 +51,7 @@ struct ClOptions {
   // otherwise "P:D" (platform and device index) or a case-insensitive substring of
   // the platform or device name.
   std::string device;
+  std::string queue_name = "OpenCL queue";  // its track in a trace
 };
 
 struct ClDeviceInfo {
@@ -94,6 +95,7 @@ class ClContext {
   cl_device_id device_ = nullptr;
   ClContextHandle context_;
   ClQueue queue_;
+  std::string queue_name_;
   std::string include_dir_;  // the embedded cl/ files, written once for #include
 };
 

@@ -1,4 +1,4 @@
-// rastergi command line: render, reference, photons, compare, devices.
+// rastergi command line: render, bench, reference, photons, compare, devices.
 #include <CLI/CLI.hpp>
 
 #include <atomic>
@@ -7,9 +7,13 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <thread>
 
+#include "bench.h"
 #include "cl_context.h"
 #include "error.h"
 #include "image.h"
@@ -17,7 +21,10 @@
 #include "photon_stage.h"
 #include "reference.h"
 #include "render.h"
+#include "scaling.h"
 #include "scene.h"
+#include "subprocess.h"
+#include "sweep.h"
 #include "vk_context.h"
 
 namespace {
@@ -117,19 +124,41 @@ struct RenderArgs {
   float exposure = 0.0f;
 };
 
+// The flags that reproduce `o` (render.json's command, the bench's child runs).
+std::vector<std::string> render_flags(const rg::RenderOptions& o) {
+  std::vector<std::string> f = {"--photons",
+                                std::to_string(o.photons.global_photons),
+                                "--caustic-photons",
+                                std::to_string(o.photons.caustic_photons),
+                                "--light-samples",
+                                std::to_string(o.light_samples),
+                                "--shadow-res",
+                                std::to_string(o.shadow_res),
+                                "--directions",
+                                std::to_string(o.directions),
+                                "--gather-res",
+                                std::to_string(o.gather_res),
+                                "--gather",
+                                o.gather_method == rg::vk::GatherMethod::lists ? "lists" : "peel",
+                                "--spp",
+                                std::to_string(o.spp),
+                                "--aa-samples",
+                                std::to_string(o.aa.extra),
+                                "--seed",
+                                std::to_string(o.seed)};
+  if (o.irradiance_spacing > 0.0f) {
+    f.push_back("--irradiance-spacing");
+    f.push_back(std::to_string(o.irradiance_spacing));
+  }
+  if (o.width) f.insert(f.end(), {"--width", std::to_string(o.width)});
+  if (o.height) f.insert(f.end(), {"--height", std::to_string(o.height)});
+  return f;
+}
+
 std::string render_command(const RenderArgs& a, const rg::Scene& scene) {
-  const rg::RenderOptions& o = a.opt;
-  return "rastergi render " + scene.source + " -o " + a.out + " --photons " +
-         std::to_string(o.photons.global_photons) + " --caustic-photons " +
-         std::to_string(o.photons.caustic_photons) + " --light-samples " +
-         std::to_string(o.light_samples) + " --shadow-res " + std::to_string(o.shadow_res) +
-         " --directions " + std::to_string(o.directions) + " --gather-res " +
-         std::to_string(o.gather_res) + " --gather " +
-         (o.gather_method == rg::vk::GatherMethod::lists ? "lists" : "peel") + " --spp " +
-         std::to_string(o.spp) + " --aa-samples " + std::to_string(o.aa.extra) +
-         (o.serial ? " --serial" : "") + " --seed " + std::to_string(o.seed) +
-         (o.width ? " --width " + std::to_string(o.width) : std::string()) +
-         (o.height ? " --height " + std::to_string(o.height) : std::string());
+  std::string c = "rastergi render " + scene.source + " -o " + a.out;
+  for (const std::string& f : render_flags(a.opt)) c += " " + f;
+  return c + (a.opt.serial ? " --serial" : "");
 }
 
 int run_render(const RenderArgs& a, const Common& c) {
@@ -252,6 +281,175 @@ int run_devices(const Common& c) {
   return 0;
 }
 
+struct BenchArgs {
+  std::string scene, out;
+  rg::RenderOptions opt;
+  rg::BenchSettings bench;
+  bool no_serial = false;
+  std::string csv, json, trace;
+  bool sweep = false, partitions = false, scaling = false;
+  rg::SweepSettings sweep_settings;
+};
+
+void write_text(const std::string& path, const std::string& text) {
+  const std::filesystem::path p(path);
+  std::error_code ec;
+  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path(), ec);
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+  f.close();
+  if (!f) throw rg::Error(path + ": cannot write");
+}
+
+// Each partition of the cores between lavapipe (LP_NUM_THREADS) and PoCL
+// (POCL_MAX_PTHREAD_COUNT) in a child process of its own, since both read them once.
+int run_partitions(const BenchArgs& a, const Common& c) {
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::pair<unsigned, unsigned>> parts = {{0, 0}};  // 0: the library's default
+  for (unsigned lp = 1; lp <= cores; lp = lp < cores ? std::min(cores, lp * 2) : cores + 1)
+    for (unsigned cl = 1; cl <= cores; cl = cl < cores ? std::min(cores, cl * 2) : cores + 1)
+      parts.emplace_back(lp, cl);
+  std::printf("%-14s %-22s %12s %12s %8s %10s\n", "LP_NUM_THREADS", "POCL_MAX_PTHREAD_COUNT",
+              "wall s", "--serial s", "gain", "at once");
+  double best = 1e300;
+  std::pair<unsigned, unsigned> best_part{0, 0};
+  for (const auto& [lp, pocl] : parts) {
+    const std::string json =
+        a.out + "/partition-" + std::to_string(lp) + "-" + std::to_string(pocl) + ".json";
+    std::vector<std::string> argv = {rg::self_executable(), "-q", "bench"};
+    if (!a.scene.empty()) argv.push_back(a.scene);
+    for (const std::string& f : render_flags(a.opt)) argv.push_back(f);
+    argv.insert(argv.end(),
+                {"--reps", std::to_string(a.bench.reps), "-o", a.out + "/child", "--json", json});
+    if (!c.cl_device.empty()) argv.insert(argv.end(), {"--cl-device", c.cl_device});
+    if (!c.vk_device.empty()) argv.insert(argv.end(), {"--vk-device", c.vk_device});
+    std::vector<std::pair<std::string, std::string>> env;
+    if (lp) env.emplace_back("LP_NUM_THREADS", std::to_string(lp));
+    if (pocl) env.emplace_back("POCL_MAX_PTHREAD_COUNT", std::to_string(pocl));
+    const int rc = rg::run_process(argv, env, true);
+    if (rc != 0)
+      throw rg::Error("the bench for partition " + std::to_string(lp) + "/" + std::to_string(pocl) +
+                      " failed (exit " + std::to_string(rc) + ")");
+    std::ifstream f(json);
+    const nlohmann::json j = nlohmann::json::parse(f);
+    const double par = j["parallel"]["wall_seconds"]["median"];
+    const double ser = j["serial"]["wall_seconds"]["median"];
+    const double share = j["parallel"]["share_of_wall_at_once"];
+    auto name = [](unsigned n) { return n ? std::to_string(n) : std::string("(default)"); };
+    std::printf("%-14s %-22s %12.3f %12.3f %8.3f %9.1f%%\n", name(lp).c_str(), name(pocl).c_str(),
+                par, ser, ser / par, 100.0 * share);
+    std::fflush(stdout);
+    if (par < best) {
+      best = par;
+      best_part = {lp, pocl};
+    }
+  }
+  std::printf("fastest: LP_NUM_THREADS=%u POCL_MAX_PTHREAD_COUNT=%u (0: the library's default)\n",
+              best_part.first, best_part.second);
+  return 0;
+}
+
+int run_bench_cmd(BenchArgs& a, const Common& c) {
+  if (a.partitions) return run_partitions(a, c);
+  rg::Scene scene = load(a.scene);
+  rg::ClContext cl({c.cl_device});
+  rg::vk::Context vk({c.vk_device, false});
+  std::fprintf(stderr, "rastergi: %s: %zu triangles; OpenCL on %s, Vulkan on %s\n",
+               scene.source.c_str(), scene.triangles.size(), cl.info().device_name.c_str(),
+               vk.device_name().c_str());
+  if (a.sweep) {
+    a.sweep_settings.out = a.out;
+    a.sweep_settings.progress = !c.quiet;
+    const std::vector<double> levels = {0.01, 0.005, 0.0026, 0.001};
+    a.sweep_settings.stop_below = 0.5 * levels.back();
+    const rg::SweepResult r = rg::run_sweep(vk, cl, scene, a.opt, a.sweep_settings);
+    write_text(a.out + "/sweep.csv", rg::sweep_csv(r));
+    write_text(a.out + "/sweep.svg", rg::sweep_svg(r, levels));
+    std::printf("%s: time to reach each total relMSE (Pareto fronts, log-log interpolation)\n%s",
+                scene.name.c_str(), rg::sweep_table(r, levels).c_str());
+    std::printf("wrote %s/{sweep.csv,sweep.svg,images/}\n", a.out.c_str());
+    return 0;
+  }
+  if (a.scaling) {
+    rg::ScalingSettings st;
+    st.progress = !c.quiet;
+    const std::vector<rg::ScalingSeries> r = rg::run_scaling(vk, cl, a.opt, st);
+    write_text(a.out + "/scaling.csv", rg::scaling_csv(r));
+    std::printf("%s", rg::scaling_table(r).c_str());
+    for (const rg::ScalingPoint& p : r.front().points)
+      std::printf("%.0f triangles: wall %.2f s, peak resident memory so far %.0f MiB\n", p.size,
+                  p.wall, p.peak_rss_mib);
+    std::printf("wrote %s/scaling.csv\n", a.out.c_str());
+    return 0;
+  }
+  a.bench.serial_too = !a.no_serial;
+  a.bench.progress = !c.quiet;
+  const rg::BenchReport r = rg::run_bench(vk, cl, scene, a.opt, a.bench);
+  rg::print_bench(stdout, r);
+  const std::string csv = a.csv.empty() ? a.out + "/bench.csv" : a.csv;
+  const std::string json = a.json.empty() ? a.out + "/bench.json" : a.json;
+  const std::string trace = a.trace.empty() ? a.out + "/trace.json" : a.trace;
+  write_text(csv, rg::bench_csv(r));
+  nlohmann::json j = rg::bench_json(r);
+  j["settings"] = render_flags(a.opt);
+  write_text(json, j.dump(2) + "\n");
+  write_text(trace, rg::trace::chrome_json(r.trace));
+  std::printf("wrote %s, %s and %s (load it in ui.perfetto.dev or chrome://tracing)\n", csv.c_str(),
+              json.c_str(), trace.c_str());
+  return 0;
+}
+
+// The render's quality and output settings, shared by render and bench.
+void add_render_options(CLI::App* cmd, rg::RenderOptions& o) {
+  cmd->add_option("--photons", o.photons.global_photons, "Global photons emitted")
+      ->default_val(o.photons.global_photons)
+      ->check(CLI::Range(1u, 1u << 28));
+  cmd->add_option("--caustic-photons", o.photons.caustic_photons,
+                  "Photons aimed at mirror/glass objects (ignored without them)")
+      ->default_val(o.photons.caustic_photons)
+      ->check(CLI::Range(0u, 1u << 28));
+  cmd->add_option("--light-samples", o.light_samples,
+                  "Point samples of the lights for the direct term, one shadow map each")
+      ->default_val(o.light_samples)
+      ->check(CLI::Range(1u, 65536u));
+  cmd->add_option("--shadow-res", o.shadow_res, "Shadow map resolution per cube face")
+      ->default_val(o.shadow_res)
+      ->check(CLI::Range(16u, 8192u));
+  cmd->add_option("--spp", o.spp, "G-buffer samples (sub-pixel positions) per pixel")
+      ->default_val(o.spp)
+      ->check(CLI::Range(1u, 1024u));
+  cmd->add_option("--directions", o.directions,
+                  "Final gather directions D (spherical Fibonacci, rotated per seed)")
+      ->default_val(o.directions)
+      ->check(CLI::Range(1u, 65536u));
+  cmd->add_option("--gather-res", o.gather_res,
+                  "Final gather resolution R: texels across the scene per direction")
+      ->default_val(o.gather_res)
+      ->check(CLI::Range(8u, 8192u));
+  cmd->add_option("--gather", o.gather_method,
+                  "Final gather method: lists (per-pixel fragment lists, one pass a direction) "
+                  "or peel (depth peeling, a pass a layer)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, rg::vk::GatherMethod>{
+          {"lists", rg::vk::GatherMethod::lists}, {"peel", rg::vk::GatherMethod::peel}}))
+      ->default_str(o.gather_method == rg::vk::GatherMethod::lists ? "lists" : "peel");
+  cmd->add_option("--irradiance-spacing", o.irradiance_spacing,
+                  "Spacing of the irradiance samples on the model (default: from the photon "
+                  "count)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--aa-samples", o.aa.extra,
+                  "Extra samples in each pixel with a G-buffer discontinuity or a mirror/glass "
+                  "surface (selective anti-aliasing; 0: off)")
+      ->default_val(o.aa.extra)
+      ->check(CLI::Range(0u, 1024u));
+  cmd->add_flag("--serial", o.serial,
+                "Run the caustic estimate after the Vulkan passes, not beside them");
+  cmd->add_option("--seed", o.seed, "Random seed")->default_val(o.seed);
+  cmd->add_option("--width", o.width, "Image width (default: the scene's)")
+      ->check(CLI::Range(1, 16384));
+  cmd->add_option("--height", o.height, "Image height (default: the scene's)")
+      ->check(CLI::Range(1, 16384));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -274,61 +472,40 @@ int main(int argc, char** argv) {
   render->add_option("scene", ra.scene,
                      "Scene JSON, or a folder with scene.json (default: the embedded Cornell box)");
   render->add_option("-o,--output", ra.out, "Output folder")->default_val("out");
-  render->add_option("--photons", ra.opt.photons.global_photons, "Global photons emitted")
-      ->default_val(ra.opt.photons.global_photons)
-      ->check(CLI::Range(1u, 1u << 28));
-  render
-      ->add_option("--caustic-photons", ra.opt.photons.caustic_photons,
-                   "Photons aimed at mirror/glass objects (ignored without them)")
-      ->default_val(ra.opt.photons.caustic_photons)
-      ->check(CLI::Range(0u, 1u << 28));
-  render
-      ->add_option("--light-samples", ra.opt.light_samples,
-                   "Point samples of the lights for the direct term, one shadow map each")
-      ->default_val(ra.opt.light_samples)
-      ->check(CLI::Range(1u, 65536u));
-  render->add_option("--shadow-res", ra.opt.shadow_res, "Shadow map resolution per cube face")
-      ->default_val(ra.opt.shadow_res)
-      ->check(CLI::Range(16u, 8192u));
-  render->add_option("--spp", ra.opt.spp, "G-buffer samples (sub-pixel positions) per pixel")
-      ->default_val(ra.opt.spp)
-      ->check(CLI::Range(1u, 1024u));
-  render
-      ->add_option("--directions", ra.opt.directions,
-                   "Final gather directions D (spherical Fibonacci, rotated per seed)")
-      ->default_val(ra.opt.directions)
-      ->check(CLI::Range(1u, 65536u));
-  render
-      ->add_option("--gather-res", ra.opt.gather_res,
-                   "Final gather resolution R: texels across the scene per direction")
-      ->default_val(ra.opt.gather_res)
-      ->check(CLI::Range(8u, 8192u));
-  render
-      ->add_option("--gather", ra.opt.gather_method,
-                   "Final gather method: lists (per-pixel fragment lists, one pass a direction) "
-                   "or peel (depth peeling, a pass a layer)")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, rg::vk::GatherMethod>{
-          {"lists", rg::vk::GatherMethod::lists}, {"peel", rg::vk::GatherMethod::peel}}))
-      ->default_str(ra.opt.gather_method == rg::vk::GatherMethod::lists ? "lists" : "peel");
-  render
-      ->add_option("--irradiance-spacing", ra.opt.irradiance_spacing,
-                   "Spacing of the irradiance samples on the model (default: from the photon "
-                   "count)")
-      ->check(CLI::PositiveNumber);
-  render
-      ->add_option("--aa-samples", ra.opt.aa.extra,
-                   "Extra samples in each pixel with a G-buffer discontinuity or a mirror/glass "
-                   "surface (selective anti-aliasing; 0: off)")
-      ->default_val(ra.opt.aa.extra)
-      ->check(CLI::Range(0u, 1024u));
-  render->add_flag("--serial", ra.opt.serial,
-                   "Run the caustic estimate after the Vulkan passes, not beside them");
-  render->add_option("--seed", ra.opt.seed, "Random seed")->default_val(ra.opt.seed);
-  render->add_option("--width", ra.opt.width, "Image width (default: the scene's)")
-      ->check(CLI::Range(1, 16384));
-  render->add_option("--height", ra.opt.height, "Image height (default: the scene's)")
-      ->check(CLI::Range(1, 16384));
+  add_render_options(render, ra.opt);
   render->add_option("--exposure", ra.exposure, "PNG exposure in stops")->default_val(0.0f);
+  BenchArgs ba;
+  CLI::App* bench = app.add_subcommand(
+      "bench",
+      "Time a render per stage, profile the CPU/GPU overlap, or sweep speed against error");
+  bench->add_option("scene", ba.scene,
+                    "Scene JSON, or a folder with scene.json (default: the embedded Cornell box)");
+  bench->add_option("-o,--output", ba.out, "Output folder")->default_val("bench-out");
+  add_render_options(bench, ba.opt);
+  bench->add_option("--reps", ba.bench.reps, "Timed repetitions after the warm-up")
+      ->default_val(ba.bench.reps)
+      ->check(CLI::Range(1u, 1000u));
+  bench->add_flag("--no-serial", ba.no_serial, "Do not also time the render with --serial");
+  bench->add_option("--csv", ba.csv, "Per-stage CSV (default: OUTPUT/bench.csv)");
+  bench->add_option("--json", ba.json, "Per-stage JSON (default: OUTPUT/bench.json)");
+  bench->add_option("--trace", ba.trace,
+                    "Chrome trace of the last repetition (default: OUTPUT/trace.json)");
+  bench->add_flag("--sweep", ba.sweep,
+                  "Speed against error: a grid of settings and the path tracer, scored against "
+                  "the scene's stored reference");
+  bench->add_option("--grid", ba.sweep_settings.grid, "Sweep grid: full or quick")
+      ->default_val(ba.sweep_settings.grid)
+      ->check(CLI::IsMember({"full", "quick"}));
+  bench
+      ->add_option("--pt-max-spp", ba.sweep_settings.pt_max_spp,
+                   "The sweep's path tracer: its last snapshot, in spp")
+      ->default_val(ba.sweep_settings.pt_max_spp)
+      ->check(CLI::Range(16u, 1u << 20));
+  bench->add_flag("--scaling", ba.scaling,
+                  "How each stage grows with triangles (a generated room to 1M), resolution, "
+                  "photons, S and D");
+  bench->add_flag("--partitions", ba.partitions,
+                  "Time each split of the cores between lavapipe and PoCL (child processes)");
   CLI::App* reference =
       app.add_subcommand("reference", "Ground truth: the unbiased path tracer, split into terms");
   add_trace_options(reference, ref_args, "reference");
@@ -393,6 +570,7 @@ int main(int argc, char** argv) {
     if (*compare) return run_compare(cmp_a, cmp_b, cmp_side, cmp_exposure);
     if (*photons) return run_photons(ph, c);
     if (*devices) return run_devices(c);
+    if (*bench) return run_bench_cmd(ba, c);
     (void)render;
     return run_render(ra, c);  // 'render', or no subcommand at all
   } catch (const rg::Error& e) {

@@ -84,8 +84,25 @@ ReferenceResult render_reference(const ClContext& cl, const Scene& scene,
   ReferenceResult r;
   const unsigned per = samples_per_launch(px);
   Progress bar("reference " + std::to_string(w) + "x" + std::to_string(h), opt.spp, opt.progress);
-  const auto t0 = std::chrono::steady_clock::now();
+  auto t0 = std::chrono::steady_clock::now();
   unsigned done = 0;
+  std::size_t next_checkpoint = 0;
+  auto snapshot = [&] {
+    if (next_checkpoint < opt.checkpoints.size() && done >= opt.checkpoints[next_checkpoint] &&
+        opt.on_checkpoint) {
+      const auto pause = std::chrono::steady_clock::now();
+      const double elapsed = std::chrono::duration<double>(pause - t0).count();
+      std::array<Image, 4> terms;
+      const double inv = 1.0 / done;
+      std::vector<double> all(half[0]);
+      for (std::size_t i = 0; i < all.size(); ++i) all[i] += half[1][i];
+      for (int t = 0; t < 4; ++t) terms[t] = to_image(all, t, inv, w, h);
+      opt.on_checkpoint(done, elapsed, terms, to_image(all, 4, inv, w, h));
+      while (next_checkpoint < opt.checkpoints.size() && done >= opt.checkpoints[next_checkpoint])
+        ++next_checkpoint;
+      t0 += std::chrono::steady_clock::now() - pause;  // the snapshot is not the tracer's time
+    }
+  };
   while (done < opt.spp) {
     if (opt.cancel && opt.cancel->load()) {
       r.cancelled = true;
@@ -96,10 +113,12 @@ ReferenceResult render_reference(const ClContext& cl, const Scene& scene,
     const unsigned a = std::min(per, (remaining + 1) / 2);
     launch(done, a, 0);
     done += a;
+    snapshot();
     const unsigned b = std::min(a, opt.spp - done);
     if (b > 0) {
       launch(done, b, 1);
       done += b;
+      snapshot();
     }
     bar.update(done, std::to_string(done) + " spp");
   }

@@ -5,6 +5,8 @@
 
 #include <array>
 #include <atomic>
+#include <functional>
+#include <vector>
 
 #include "cl_context.h"
 #include "image.h"
@@ -22,6 +24,13 @@ struct ReferenceOptions {
   int width = 0, height = 0;  // 0: the scene's resolution
   bool progress = true;
   const std::atomic<bool>* cancel = nullptr;  // set (e.g. by Ctrl-C) to stop after a launch
+  // Called when the samples taken first reach each of `checkpoints` (ascending), with
+  // the mean so far and the seconds spent sampling; the call itself is not timed. The
+  // bench's convergence curve comes from one run this way.
+  std::vector<unsigned> checkpoints;
+  std::function<void(unsigned spp, double seconds, const std::array<Image, 4>& terms,
+                     const Image& total)>
+      on_checkpoint;
 };
 
 struct ReferenceResult {

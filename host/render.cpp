@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <thread>
 
 #include "cl_scene.h"
@@ -22,6 +23,7 @@
 #include "progress.h"
 #include "reference.h"
 #include "selective_aa.h"
+#include "trace.h"
 
 namespace rg {
 namespace {
@@ -35,8 +37,10 @@ class StageClock {
     name_ = name;
     if (verbose_) std::fprintf(stderr, "rastergi: %s ...\n", name.c_str());
     t0_ = Clock::now();
+    scope_.emplace(name);
   }
   void end(double device_seconds) {
+    scope_.reset();
     out_.push_back(
         {name_, std::chrono::duration<double>(Clock::now() - t0_).count(), device_seconds});
   }
@@ -46,6 +50,7 @@ class StageClock {
   bool verbose_;
   std::string name_;
   Clock::time_point t0_;
+  std::optional<trace::Scope> scope_;
 };
 
 std::vector<RgQuery> queries_of(const std::vector<RgGatherPoint>& pts) {
@@ -165,9 +170,12 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   auto caustics = [&] {
     try {
       const auto t0 = Clock::now();
+      if (!o.serial) trace::set_thread_name("caustics");
+      trace::Scope scope("caustics");
       if (maps.has_caustic_map) {
         ClContext ccl(
-            ClOptions{std::to_string(cl.info().platform) + ":" + std::to_string(cl.info().device)});
+            ClOptions{std::to_string(cl.info().platform) + ":" + std::to_string(cl.info().device),
+                      "OpenCL queue (caustics)"});
         PhotonDensity caustic_map(ccl, maps.caustic, surfaces);
         DensitySettings d;
         d.k = o.k_caustic;

@@ -312,7 +312,8 @@ std::vector<float> DirectLight::irradiance(
   for (uint32_t first = 0; first < num_samples; first += batch_) {
     const uint32_t count = std::min(batch_, num_samples - first);
     ctx_.submit_and_wait(
-        [&](VkCommandBuffer cmd) { record_batch(cmd, samples, frames, first, count, chunks); });
+        [&](VkCommandBuffer cmd) { record_batch(cmd, samples, frames, first, count, chunks); },
+        "shadow maps + direct light");
     device_seconds_ =
         device_seconds_ < 0.0 || timer_.seconds() < 0.0 ? -1.0 : device_seconds_ + timer_.seconds();
     if (progress) progress(first + count, num_samples);

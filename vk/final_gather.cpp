@@ -571,7 +571,8 @@ std::vector<float> FinalGather::irradiance(
     uint32_t first = 0;
     while (first < num_dirs) {
       const uint32_t count = std::min(batch, num_dirs - first);
-      ctx_.submit_and_wait([&](VkCommandBuffer cmd) { record_lists(cmd, call, first, count); });
+      ctx_.submit_and_wait([&](VkCommandBuffer cmd) { record_lists(cmd, call, first, count); },
+                           "gather: fragment lists");
       add_device_time();
       const uint64_t used = counters[0];
       peak_bytes_ = std::max(
@@ -619,14 +620,16 @@ std::vector<float> FinalGather::irradiance(
     for (uint32_t first = 0; first < num_dirs; first += batch_max_) {
       const uint32_t count = std::min(batch_max_, num_dirs - first);
       // The depth complexity of each direction: the layers to peel.
-      ctx_.submit_and_wait([&](VkCommandBuffer cmd) { record_count(cmd, call, first, count); });
+      ctx_.submit_and_wait([&](VkCommandBuffer cmd) { record_count(cmd, call, first, count); },
+                           "gather: depth complexity");
       add_device_time();
       const std::vector<uint32_t> layers(counters + kCounterSlots,
                                          counters + kCounterSlots + count);
       for (uint32_t l : layers) layers_ = std::max(layers_, l);
       peak_bytes_ = std::max(peak_bytes_, fixed + head_bytes * count);
       ctx_.submit_and_wait(
-          [&](VkCommandBuffer cmd) { record_peel(cmd, call, first, count, layers); });
+          [&](VkCommandBuffer cmd) { record_peel(cmd, call, first, count, layers); },
+          "gather: depth peeling");
       add_device_time();
       if (progress) progress(first + count, num_dirs);
     }

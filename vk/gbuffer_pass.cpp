@@ -131,41 +131,44 @@ std::vector<GBufferTexel> GBufferPass::render(const RgCamera& cam, float jx, flo
   }
   push.params[2] = static_cast<float>(std::max(far, 1e-30) * 1e-6);
 
-  ctx_.submit_and_wait([&](VkCommandBuffer cmd) {
-    timer_.begin(cmd);
-    VkClearValue clears[2]{};
-    const float no_t = -1.0f;
-    clears[0].color.uint32[0] = GBufferTexel::kNone;
-    std::memcpy(&clears[0].color.uint32[3], &no_t, sizeof(float));
-    clears[1].depthStencil = {0.0f, 0};  // reversed z: 0 is infinitely far
-    VkRenderPassBeginInfo begin{};
-    begin.sType = VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO;
-    begin.renderPass = render_pass_.get();
-    begin.framebuffer = framebuffer_.get();
-    begin.renderArea = {{0, 0}, {width, height}};
-    begin.clearValueCount = 2;
-    begin.pClearValues = clears;
-    vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_.get());
-    const VkViewport viewport{0.0f, 0.0f, static_cast<float>(width), static_cast<float>(height),
-                              0.0f, 1.0f};
-    const VkRect2D scissor{{0, 0}, {width, height}};
-    vkCmdSetViewport(cmd, 0, 1, &viewport);
-    vkCmdSetScissor(cmd, 0, 1, &scissor);
-    vkCmdPushConstants(cmd, layout_.get(), VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(Push), &push);
-    const VkDeviceSize offset = 0;
-    const VkBuffer vb = vertices_.handle();
-    vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
-    vkCmdDraw(cmd, num_vertices_, 1, 0, 0);
-    vkCmdEndRenderPass(cmd);
+  ctx_.submit_and_wait(
+      [&](VkCommandBuffer cmd) {
+        timer_.begin(cmd);
+        VkClearValue clears[2]{};
+        const float no_t = -1.0f;
+        clears[0].color.uint32[0] = GBufferTexel::kNone;
+        std::memcpy(&clears[0].color.uint32[3], &no_t, sizeof(float));
+        clears[1].depthStencil = {0.0f, 0};  // reversed z: 0 is infinitely far
+        VkRenderPassBeginInfo begin{};
+        begin.sType = VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO;
+        begin.renderPass = render_pass_.get();
+        begin.framebuffer = framebuffer_.get();
+        begin.renderArea = {{0, 0}, {width, height}};
+        begin.clearValueCount = 2;
+        begin.pClearValues = clears;
+        vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_.get());
+        const VkViewport viewport{0.0f, 0.0f, static_cast<float>(width), static_cast<float>(height),
+                                  0.0f, 1.0f};
+        const VkRect2D scissor{{0, 0}, {width, height}};
+        vkCmdSetViewport(cmd, 0, 1, &viewport);
+        vkCmdSetScissor(cmd, 0, 1, &scissor);
+        vkCmdPushConstants(cmd, layout_.get(), VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(Push), &push);
+        const VkDeviceSize offset = 0;
+        const VkBuffer vb = vertices_.handle();
+        vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
+        vkCmdDraw(cmd, num_vertices_, 1, 0, 0);
+        vkCmdEndRenderPass(cmd);
 
-    VkBufferImageCopy region{};
-    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    region.imageExtent = {width, height, 1};
-    vkCmdCopyImageToBuffer(cmd, color_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                           readback_.handle(), 1, &region);
-    timer_.end(cmd);
-  });
+        VkBufferImageCopy region{};
+        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.imageExtent = {width, height, 1};
+        vkCmdCopyImageToBuffer(cmd, color_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                               readback_.handle(), 1, &region);
+        timer_.end(cmd);
+      },
+      "G-buffer");
+  ;
   return readback_.download<GBufferTexel>();
 }
 

@@ -2,6 +2,8 @@
 // rg::vk::Context.
 #include "vk_context.h"
 
+#include "trace.h"
+
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -12,6 +14,7 @@
 #include <utility>
 
 #include "error.h"
+#include "trace.h"
 
 namespace rg::vk {
 namespace {
@@ -126,6 +129,7 @@ Context::~Context() {
     // Nothing may be destroyed while the device still uses it. A lost device cannot
     // be waited on, and a destructor must not throw, so the result is ignored.
     (void)vkDeviceWaitIdle(device_);
+    if (trace_pool_ != VK_NULL_HANDLE) vkDestroyQueryPool(device_, trace_pool_, nullptr);
     if (fence_ != VK_NULL_HANDLE) vkDestroyFence(device_, fence_, nullptr);
     if (command_pool_ != VK_NULL_HANDLE) vkDestroyCommandPool(device_, command_pool_, nullptr);
     vkDestroyDevice(device_, nullptr);
@@ -300,6 +304,20 @@ void Context::create_device() {
   VkFenceCreateInfo fence_info{};
   fence_info.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
   VK_CHECK(vkCreateFence(device_, &fence_info, nullptr, &fence_));
+
+  uint32_t count = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(physical_device_, &count, nullptr);
+  std::vector<VkQueueFamilyProperties> families(count);
+  vkGetPhysicalDeviceQueueFamilyProperties(physical_device_, &count, families.data());
+  const uint32_t bits = families.at(queue_family_).timestampValidBits;
+  if (bits > 0) {
+    timestamp_mask_ = bits >= 64 ? ~uint64_t{0} : (uint64_t{1} << bits) - 1;
+    VkQueryPoolCreateInfo qinfo{};
+    qinfo.sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO;
+    qinfo.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    qinfo.queryCount = 2;
+    VK_CHECK(vkCreateQueryPool(device_, &qinfo, nullptr, &trace_pool_));
+  }
 }
 
 uint32_t Context::find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags flags) const {
@@ -311,8 +329,10 @@ uint32_t Context::find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags fla
               " has no memory type with property flags " + std::to_string(flags));
 }
 
-void Context::submit_and_wait(const std::function<void(VkCommandBuffer)>& record) {
+void Context::submit_and_wait(const std::function<void(VkCommandBuffer)>& record,
+                              const char* label) {
   std::lock_guard lock(submit_mutex_);
+  const bool timed = trace::enabled() && trace_pool_ != VK_NULL_HANDLE;
   // Resetting the whole pool also recovers a command buffer left recording by a
   // `record` that threw last time.
   VK_CHECK(vkResetCommandPool(device_, command_pool_, 0));
@@ -322,7 +342,13 @@ void Context::submit_and_wait(const std::function<void(VkCommandBuffer)>& record
   begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   VK_CHECK(vkBeginCommandBuffer(command_buffer_, &begin));
+  if (timed) {
+    vkCmdResetQueryPool(command_buffer_, trace_pool_, 0, 2);
+    vkCmdWriteTimestamp(command_buffer_, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, trace_pool_, 0);
+  }
   record(command_buffer_);
+  if (timed)
+    vkCmdWriteTimestamp(command_buffer_, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, trace_pool_, 1);
 
   // A fence wait alone does not make device writes visible to host reads of mapped
   // memory; this barrier does.
@@ -338,8 +364,20 @@ void Context::submit_and_wait(const std::function<void(VkCommandBuffer)>& record
   submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
   submit.commandBufferCount = 1;
   submit.pCommandBuffers = &command_buffer_;
+  const double submit_us = trace::now_us();
   VK_CHECK(vkQueueSubmit(queue_, 1, &submit, fence_));
   VK_CHECK(vkWaitForFences(device_, 1, &fence_, VK_TRUE, UINT64_MAX));
+  if (timed) {
+    const double done_us = trace::now_us();
+    uint64_t ticks[2] = {0, 0};
+    VK_CHECK(vkGetQueryPoolResults(device_, trace_pool_, 0, 2, sizeof(ticks), ticks,
+                                   sizeof(uint64_t),
+                                   VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+    const uint64_t elapsed =
+        ((ticks[1] & timestamp_mask_) - (ticks[0] & timestamp_mask_)) & timestamp_mask_;
+    trace::device_slice(trace::Kind::vulkan, "Vulkan queue", label, submit_us, done_us,
+                        static_cast<double>(elapsed) * properties_.limits.timestampPeriod * 1e-9);
+  }
 }
 
 std::size_t Context::validation_message_count() const {

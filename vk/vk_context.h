@@ -46,8 +46,10 @@ class Context {
 
   // Records into a fresh command buffer, submits it and waits for it to finish. Ends
   // with a barrier that makes every device write visible to the host, so results can
-  // be read from mapped memory right after. Thread-safe.
-  void submit_and_wait(const std::function<void(VkCommandBuffer)>& record);
+  // be read from mapped memory right after. Thread-safe. While a trace is recorded
+  // (trace.h), the submission is timed on the device and becomes a slice named `label`.
+  void submit_and_wait(const std::function<void(VkCommandBuffer)>& record,
+                       const char* label = "setup");
 
   bool validation_enabled() const { return validation_; }
   std::size_t validation_message_count() const;
@@ -80,7 +82,9 @@ class Context {
   VkCommandPool command_pool_ = VK_NULL_HANDLE;
   VkCommandBuffer command_buffer_ = VK_NULL_HANDLE;
   VkFence fence_ = VK_NULL_HANDLE;
-  std::mutex submit_mutex_;  // the pool, command buffer, fence and queue
+  VkQueryPool trace_pool_ = VK_NULL_HANDLE;  // two timestamps per traced submission
+  uint64_t timestamp_mask_ = 0;              // 0: the queue has no timestamps
+  std::mutex submit_mutex_;                  // the pool, command buffer, fence and queue
 
   bool validation_ = false;
   mutable std::mutex messages_mutex_;  // the layer may call back from any thread

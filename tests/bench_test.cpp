@@ -1,0 +1,318 @@
+// The bench harness: the Pareto front and time-to-error against brute force and a
+// known power law, the trace's overlap arithmetic, and the binary's outputs: a valid
+// Chrome trace with a slice for every stage, a CSV row per stage, and sweep errors
+// that equal `rastergi compare` on the images the sweep wrote.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "bench.h"
+#include "pareto.h"
+#include "scaling.h"
+#include "scene_generator.h"
+#include "svg_plot.h"
+#include "trace.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string run(const std::string& args, int* code) {
+  const std::string cmd = std::string(RASTERGI_BIN) + " -q " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  const int status = pclose(p);
+  *code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return out;
+}
+
+// Splits one CSV line; quoted fields may hold commas.
+std::vector<std::string> fields(const std::string& line) {
+  std::vector<std::string> f(1);
+  bool quoted = false;
+  for (char c : line) {
+    if (c == '"')
+      quoted = !quoted;
+    else if (c == ',' && !quoted)
+      f.emplace_back();
+    else
+      f.back() += c;
+  }
+  return f;
+}
+
+std::vector<std::map<std::string, std::string>> read_csv(const fs::path& path) {
+  std::ifstream f(path);
+  std::string line;
+  std::getline(f, line);
+  const std::vector<std::string> head = fields(line);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(f, line)) {
+    const std::vector<std::string> v = fields(line);
+    EXPECT_EQ(v.size(), head.size()) << line;
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < head.size() && i < v.size(); ++i) row[head[i]] = v[i];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("rastergi_bench_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(Pareto, FrontEqualsBruteForceOnRandomPoints) {
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<rg::CostError> p;
+    std::uniform_int_distribution<int> coarse(1, 8);  // coarse values make ties common
+    const int n = 1 + trial % 20;
+    for (int i = 0; i < n; ++i) p.push_back({double(coarse(rng)), double(coarse(rng))});
+    std::set<std::size_t> brute;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      bool beaten = false;
+      for (std::size_t j = 0; j < p.size(); ++j) {
+        const bool no_worse = p[j].seconds <= p[i].seconds && p[j].error <= p[i].error;
+        const bool better = p[j].seconds < p[i].seconds || p[j].error < p[i].error;
+        // An exact twin beats the later copy, so that one of them stays.
+        beaten |= j != i && no_worse && (better || j < i);
+      }
+      if (!beaten) brute.insert(i);
+    }
+    const std::vector<std::size_t> front = rg::pareto_front(p);
+    EXPECT_EQ(std::set<std::size_t>(front.begin(), front.end()), brute) << "trial " << trial;
+    for (std::size_t k = 1; k < front.size(); ++k) {
+      EXPECT_GT(p[front[k]].seconds, p[front[k - 1]].seconds);
+      EXPECT_LT(p[front[k]].error, p[front[k - 1]].error);
+    }
+  }
+}
+
+TEST(Pareto, TimeToErrorIsExactOnAPowerLaw) {
+  // error = 0.3 / t^0.8 at t = 1, 2, 4, ..., 64.
+  std::vector<rg::CostError> f;
+  for (double t = 1; t <= 64; t *= 2) f.push_back({t, 0.3 * std::pow(t, -0.8)});
+  for (double t : {1.5, 3.0, 10.0, 33.0}) {
+    const rg::Reach r = rg::time_to_error(f, 0.3 * std::pow(t, -0.8));
+    ASSERT_TRUE(r.reached);
+    EXPECT_FALSE(r.at_first);
+    EXPECT_NEAR(r.seconds, t, 1e-9 * t);
+  }
+  const rg::Reach first = rg::time_to_error(f, 1.0);
+  EXPECT_TRUE(first.reached && first.at_first);
+  EXPECT_EQ(first.seconds, 1.0);
+  EXPECT_FALSE(rg::time_to_error(f, 1e-4).reached);
+}
+
+TEST(Trace, OverlapOfIntervalUnions) {
+  using rg::trace::Kind;
+  std::vector<rg::trace::Slice> s = {{Kind::opencl, "q", "a", 0, 10},
+                                     {Kind::opencl, "q", "b", 5, 10},   // union [0, 15]
+                                     {Kind::opencl, "q", "c", 20, 5},   // [20, 25]
+                                     {Kind::vulkan, "v", "x", 12, 10},  // [12, 22]
+                                     {Kind::host, "main", "h", 0, 100}};
+  const rg::trace::Overlap o = rg::trace::overlap(s, Kind::opencl, Kind::vulkan);
+  EXPECT_NEAR(o.a_seconds, 20e-6, 1e-15);
+  EXPECT_NEAR(o.b_seconds, 10e-6, 1e-15);
+  EXPECT_NEAR(o.both_seconds, 5e-6, 1e-15);  // [12, 15] and [20, 22]
+  const nlohmann::json j = nlohmann::json::parse(rg::trace::chrome_json(s));
+  int slices = 0;
+  for (const auto& e : j.at("traceEvents")) slices += e.at("ph") == "X";
+  EXPECT_EQ(slices, 5);
+}
+
+TEST(Bench, SummaryIsMedianMinMax) {
+  const rg::Summary s = rg::summarize({3.0, 1.0, 2.0, 10.0});
+  EXPECT_EQ(s.median, 2.5);
+  EXPECT_EQ(s.min, 1.0);
+  EXPECT_EQ(s.max, 10.0);
+  EXPECT_EQ(rg::summarize({1.0, -1.0}).median, -1.0);  // a queue without timestamps
+}
+
+TEST(Bench, SvgPlotRefusesNonPositivePoints) {
+  rg::PlotSeries s{"s", "red", {{1.0, 0.1}, {2.0, 0.0}}, true, true};
+  EXPECT_THROW(rg::loglog_svg({s}, {}), std::exception);
+  s.points.pop_back();
+  EXPECT_NE(rg::loglog_svg({s}, {}).find("<circle"), std::string::npos);
+}
+
+// One small bench of the caustics scene: both devices, the caustics thread, every stage.
+TEST(Bench, TraceIsValidAndCsvHasARowPerStage) {
+  const fs::path d = fresh_dir("trace");
+  int code = 0;
+  const std::string out =
+      run("bench " + std::string(RASTERGI_SOURCE_DIR) +
+              "/scenes/cornell-caustics --reps 2 --width 64 --height 64 --photons 20000 "
+              "--caustic-photons 50000 --light-samples 4 --directions 16 --gather-res 64 -o " +
+              d.string(),
+          &code);
+  ASSERT_EQ(code, 0) << out;
+  const std::vector<std::string> stages = {
+      "scene upload", "photon maps",   "irradiance on the model",    "G-buffer",
+      "selective AA", "gather points", "direct light (shadow maps)", "final gather (lists)",
+      "caustics",     "composite"};
+  const auto rows = read_csv(d / "bench.csv");
+  for (const char* mode : {"parallel", "serial"}) {
+    std::vector<std::string> got;
+    for (const auto& r : rows)
+      if (r.at("mode") == mode) {
+        got.push_back(r.at("stage"));
+        EXPECT_EQ(r.at("reps"), "2");
+        const double med = std::stod(r.at("host_median_s")), lo = std::stod(r.at("host_min_s")),
+                     hi = std::stod(r.at("host_max_s"));
+        EXPECT_LE(lo, med);
+        EXPECT_LE(med, hi);
+      }
+    std::vector<std::string> want = stages;
+    want.push_back("wall");
+    EXPECT_EQ(got, want) << mode;
+  }
+
+  std::ifstream f(d / "trace.json");
+  const nlohmann::json j = nlohmann::json::parse(f);  // throws on invalid JSON
+  std::map<std::pair<int, int>, std::string> track;
+  std::map<int, std::string> process;
+  for (const auto& e : j.at("traceEvents"))
+    if (e.at("ph") == "M") {
+      if (e.at("name") == "thread_name")
+        track[{e.at("pid"), e.at("tid")}] = e.at("args").at("name");
+      else
+        process[e.at("pid")] = e.at("args").at("name");
+    }
+  std::set<std::string> host_slices;
+  std::map<std::string, int> per_process;
+  double host_lo = 1e300, host_hi = -1e300;
+  std::vector<std::pair<double, double>> device;
+  for (const auto& e : j.at("traceEvents")) {
+    if (e.at("ph") != "X") continue;
+    const std::pair<int, int> key{e.at("pid"), e.at("tid")};
+    ASSERT_TRUE(track.count(key)) << "slice on an unnamed track: " << e.dump();
+    const double ts = e.at("ts"), dur = e.at("dur");
+    EXPECT_GE(dur, 0.0);
+    const std::string proc = process.at(key.first);
+    ++per_process[proc];
+    if (proc == "host threads") {
+      host_slices.insert(e.at("name"));
+      host_lo = std::min(host_lo, ts);
+      host_hi = std::max(host_hi, ts + dur);
+    } else {
+      device.emplace_back(ts, ts + dur);
+    }
+  }
+  for (const std::string& s : stages) EXPECT_TRUE(host_slices.count(s)) << s;
+  EXPECT_GT(per_process["OpenCL queues"], 0);
+  EXPECT_GT(per_process["Vulkan queues"], 0);
+  std::set<std::string> tracks;
+  for (const auto& [k, v] : track) tracks.insert(v);
+  EXPECT_TRUE(tracks.count("caustics")) << "the caustics thread has its own track";
+  EXPECT_TRUE(tracks.count("OpenCL queue (caustics)"));
+  // Device slices sit on the host clock, inside the render's host slices.
+  for (const auto& [a, b] : device) {
+    EXPECT_GE(a, host_lo - 1.0);
+    EXPECT_LE(b, host_hi + 1.0);
+  }
+  std::ifstream jf(d / "bench.json");
+  const nlohmann::json bj = nlohmann::json::parse(jf);
+  const double wall = bj.at("parallel").at("wall_seconds").at("median");
+  const double both = bj.at("parallel").at("opencl_and_vulkan_at_once_seconds").at("median");
+  EXPECT_GT(wall, 0.0);
+  EXPECT_GE(both, 0.0);
+  EXPECT_LE(both, wall);
+}
+
+// The sweep's figures are those `rastergi compare` gives on the images it wrote.
+TEST(Bench, SweepErrorsMatchCompare) {
+  const fs::path d = fresh_dir("sweep");
+  const std::string scene = std::string(RASTERGI_SOURCE_DIR) + "/scenes/cornell-box";
+  int code = 0;
+  const std::string out =
+      run("bench " + scene + " --sweep --grid quick --pt-max-spp 32 -o " + d.string(), &code);
+  ASSERT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("path tracer s"), std::string::npos) << out;
+  EXPECT_TRUE(fs::exists(d / "sweep.svg"));
+  const auto rows = read_csv(d / "sweep.csv");
+  int ours = 0, pt = 0;
+  std::vector<rg::CostError> mine;
+  std::vector<int> flagged;
+  for (const auto& r : rows) {
+    const std::string img = (d / r.at("image")).string();
+    const std::string c = run("compare " + img + " " + scene + "/reference/total.exr", &code);
+    ASSERT_EQ(code, 0) << c;
+    double relmse = 0, rmse = 0;
+    ASSERT_EQ(std::sscanf(c.c_str(), "relMSE %lf RMSE %lf", &relmse, &rmse), 2) << c;
+    EXPECT_NEAR(std::stod(r.at("relmse_total")), relmse, 1e-5 * relmse) << r.at("settings");
+    EXPECT_NEAR(std::stod(r.at("rmse_total")), rmse, 1e-5 * rmse) << r.at("settings");
+    if (r.at("method") == "rastergi") {
+      ++ours;
+      mine.push_back({std::stod(r.at("seconds")), std::stod(r.at("relmse_total"))});
+      flagged.push_back(std::stoi(r.at("pareto")));
+    } else {
+      ++pt;
+      EXPECT_EQ(r.at("pareto"), "0");
+    }
+  }
+  EXPECT_EQ(ours, 2);
+  EXPECT_EQ(pt, 2);  // 16 and 32 spp
+  std::vector<int> want(mine.size(), 0);
+  for (std::size_t i : rg::pareto_front(mine)) want[i] = 1;
+  EXPECT_EQ(flagged, want);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Scaling, LogLogSlopeOfAPowerLaw) {
+  std::vector<double> x, y;
+  for (double v : {1e3, 1e4, 1e5, 1e6}) {
+    x.push_back(v);
+    y.push_back(2e-5 * std::pow(v, 0.7));
+  }
+  EXPECT_NEAR(rg::loglog_slope(x, y), 0.7, 1e-9);
+  EXPECT_TRUE(std::isnan(rg::loglog_slope({1.0}, {1.0})));
+  EXPECT_TRUE(std::isnan(rg::loglog_slope({1.0, 2.0}, {1.0, 0.0})));
+}
+
+// The generated sphere: about the asked count, closed (every edge in two triangles,
+// once each way) and wound outward, so the room's image does not depend on it.
+TEST(Scaling, TessellatedRoomIsAClosedOutwardSphere) {
+  for (unsigned want : {8u, 1000u, 100000u}) {
+    const rg::Scene s = rg::tessellated_room(want);
+    const rg::Scene room = rg::load_default_scene();
+    const std::size_t n = s.triangles.size() - room.triangles.size();
+    EXPECT_NEAR(double(n), double(want), 0.05 * want + 8) << want;
+    std::map<std::pair<std::array<float, 3>, std::array<float, 3>>, int> edges;
+    const glm::vec3 c(420, 80, 130);
+    for (std::size_t t = room.triangles.size(); t < s.triangles.size(); ++t) {
+      const RgTriangle& tr = s.triangles[t];
+      const std::array<float, 3> v[3] = {{tr.v0[0], tr.v0[1], tr.v0[2]},
+                                         {tr.v1[0], tr.v1[1], tr.v1[2]},
+                                         {tr.v2[0], tr.v2[1], tr.v2[2]}};
+      for (int e = 0; e < 3; ++e) ++edges[{v[e], v[(e + 1) % 3]}];
+      const glm::vec3 a(v[0][0], v[0][1], v[0][2]), b(v[1][0], v[1][1], v[1][2]),
+          d(v[2][0], v[2][1], v[2][2]);
+      EXPECT_GT(glm::dot(glm::cross(b - a, d - a), (a + b + d) / 3.0f - c), 0.0f) << t;
+    }
+    for (const auto& [e, count] : edges) {
+      EXPECT_EQ(count, 1);
+      EXPECT_EQ(edges.count({e.second, e.first}), 1u) << "open edge";
+    }
+  }
+}
+
+}  // namespace
