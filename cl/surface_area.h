@@ -11,6 +11,11 @@
 #include "shared_types.h"
 
 #define RG_AREA_STACK 64
+/* The most triangles one ball's area is summed over. A ball reaching more lies on a
+ * finely tessellated surface (a coarse edge or corner is a few large triangles), where
+ * the surface is smooth at the ball's scale and pi r^2 is right; without this cap the
+ * cost grows with the tessellation: 13 min for the lattice of a 1M-triangle sphere. */
+#define RG_AREA_MAX_TRIS 64
 
 /* Area of ball(q, r) intersected with the triangle's plane region, or 0 when its front
  * does not face n or its plane lies outside the photons' slab (cl/knn.h). */
@@ -35,18 +40,22 @@ inline float ball_triangle_area(float3 q, float3 n, float r2, float slab,
                                dot(cc, u), dot(cc, w));
 }
 
+/* The area, or -1 when more than RG_AREA_MAX_TRIS triangles overlap the ball. */
 inline float surface_area_in_ball(__global const RgBvhNode* nodes, __global const RgTriangle* tris,
                                   float3 q, float3 n, float r2, float slab) {
   int stack[RG_AREA_STACK];
-  int sp = 0, node = 0;
+  int sp = 0, node = 0, counted = 0;
   float area = 0.0f;
   for (;;) {
     __global const RgBvhNode* nd = nodes + node;
     float3 dd = q - clamp(q, vload3(0, nd->bmin), vload3(0, nd->bmax));
     if (dot(dd, dd) <= r2) {
       if (nd->count > 0) {
-        for (int i = 0; i < nd->count; ++i)
-          area += ball_triangle_area(q, n, r2, slab, tris + nd->offset + i);
+        for (int i = 0; i < nd->count; ++i) {
+          float a = ball_triangle_area(q, n, r2, slab, tris + nd->offset + i);
+          if (a > 0.0f && ++counted > RG_AREA_MAX_TRIS) return -1.0f;
+          area += a;
+        }
       } else if (sp < RG_AREA_STACK) { /* depth <= 60 (host/bvh.h): never full */
         stack[sp++] = nd->offset;
         node = node + 1;

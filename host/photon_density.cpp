@@ -3,6 +3,7 @@
 
 #include "bvh.h"
 #include "error.h"
+#include "trace.h"
 
 namespace rg {
 namespace {
@@ -40,6 +41,7 @@ PhotonDensity::PhotonDensity(const ClContext& cl, const std::vector<RgPhoton>& p
     surface_nodes_ = cl.upload(std::vector<RgBvhNode>(1));
     return;
   }
+  trace::Scope scope("surface BVH");
   const Bvh bvh = build_bvh(surfaces);
   surface_tris_ = cl.upload(bvh.reorder(surfaces));
   surface_nodes_ = cl.upload(bvh.nodes);

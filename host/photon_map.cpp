@@ -10,6 +10,7 @@
 
 #include "error.h"
 #include "kd_tree.h"
+#include "trace.h"
 
 namespace rg {
 namespace {
@@ -114,8 +115,11 @@ PassResult run_pass(const ClContext& cl, const ClScene& cs, const Scene& scene, 
     break;
   }
   auto t = std::chrono::steady_clock::now();
-  std::sort(res.photons.begin(), res.photons.end(),
-            [](const RgPhoton& a, const RgPhoton& b) { return a.key < b.key; });
+  {
+    trace::Scope scope("sort photons");
+    std::sort(res.photons.begin(), res.photons.end(),
+              [](const RgPhoton& a, const RgPhoton& b) { return a.key < b.key; });
+  }
   res.stats.sort_seconds = seconds_since(t);
   return res;
 }
@@ -175,18 +179,23 @@ PhotonMaps trace_photon_maps(const ClContext& cl, const ClScene& cs, const Scene
     // Paths with a diffuse bounce before their last specular chain (L ..D S+ D) are
     // caustic paths the aimed pass cannot produce; the global pass carries them.
     for (const RgPhoton& p : g.photons)
-      if (p.prev == RG_PREV_SPECULAR && !p.caustic_path) maps.caustic.push_back(p);
+      if (p.prev == RG_PREV_SPECULAR && !p.caustic_path) maps.caustic_via_diffuse.push_back(p);
   }
   maps.global = std::move(g.photons);
   auto t = std::chrono::steady_clock::now();
-  build_kd_tree(maps.global);
+  {
+    trace::Scope scope("kd-tree (global map)");
+    build_kd_tree(maps.global);
+  }
   maps.global_stats.tree_seconds = seconds_since(t);
   maps.global_stats.stored = maps.global.size();
   if (maps.has_caustic_map) {
     t = std::chrono::steady_clock::now();
+    trace::Scope scope("kd-trees (caustic maps)");
     build_kd_tree(maps.caustic);
+    build_kd_tree(maps.caustic_via_diffuse);
     maps.caustic_stats.tree_seconds = seconds_since(t);
-    maps.caustic_stats.stored = maps.caustic.size();
+    maps.caustic_stats.stored = maps.caustic.size() + maps.caustic_via_diffuse.size();
   }
   return maps;
 }

@@ -30,6 +30,11 @@ struct PhotonPassStats {
 struct PhotonMaps {
   std::vector<RgPhoton> global;   // kd-tree order
   std::vector<RgPhoton> caustic;  // kd-tree order; empty without mirror/glass
+  // The global pass's caustic photons (L ..D S+ D paths, which the aimed pass cannot
+  // make), kd-tree order. They carry the global pass's power, often ten times an aimed
+  // photon's, so they get a density estimate of their own: mixed into one k-NN, a few of
+  // them dominate each estimate, and the more aimed photons, the worse that gets.
+  std::vector<RgPhoton> caustic_via_diffuse;
   bool has_caustic_map = false;
   std::vector<RgSphere> specular_spheres;
   double emitted_power[3] = {0, 0, 0};  // sum over the global pass's photons, in double

@@ -21,6 +21,8 @@ PhotonStage run_photon_stage(const ClContext& cl, const ClScene& cs, const Scene
   st.caustic_density.cone = true;
   st.global = std::make_unique<PhotonDensity>(cl, st.maps.global, diffuse_triangles(scene));
   if (st.maps.has_caustic_map) st.caustic = std::make_unique<PhotonDensity>(cl, st.maps.caustic);
+  if (!st.maps.caustic_via_diffuse.empty())
+    st.caustic_via_diffuse = std::make_unique<PhotonDensity>(cl, st.maps.caustic_via_diffuse);
   LatticeSettings ls;
   ls.spacing = s.lattice_spacing;
   st.lattice =
@@ -82,6 +84,11 @@ PhotonView render_photon_view(const ClContext& cl, const ClScene& cs, const Scen
   if (st.caustic) {
     DensityResult r = st.caustic->estimate(queries, st.caustic_density);
     v.caustic_seconds = r.kernel_seconds;
+    if (st.caustic_via_diffuse) {
+      const DensityResult r2 = st.caustic_via_diffuse->estimate(queries, st.caustic_density);
+      for (std::size_t i = 0; i < r.irradiance.size(); ++i) r.irradiance[i] += r2.irradiance[i];
+      v.caustic_seconds += r2.kernel_seconds;
+    }
     for (std::size_t j = 0; j < owner.size(); ++j) {
       const RgSurfaceHit& hit = hits[owner[j]];
       const RgMaterial& m = scene.materials[scene.tri_material[hit.triangle]];

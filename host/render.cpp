@@ -176,14 +176,20 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
         ClContext ccl(
             ClOptions{std::to_string(cl.info().platform) + ":" + std::to_string(cl.info().device),
                       "OpenCL queue (caustics)"});
-        PhotonDensity caustic_map(ccl, maps.caustic, surfaces);
         DensitySettings d;
         d.k = o.k_caustic;
         d.cone = true;
         d.max_radius = 0.02f * glm::length(scene.bounds_max() - scene.bounds_min());
-        DensityResult e = caustic_map.estimate(queries, d);
-        caustic_e = std::move(e.irradiance);
-        caustic_dev = e.kernel_seconds;
+        // The aimed photons and the global pass's caustic photons, each estimated on
+        // its own (photon_map.h says why) and summed.
+        for (const std::vector<RgPhoton>* set : {&maps.caustic, &maps.caustic_via_diffuse}) {
+          if (set->empty()) continue;
+          PhotonDensity caustic_map(ccl, *set, surfaces);
+          DensityResult e = caustic_map.estimate(queries, d);
+          if (caustic_e.empty()) caustic_e.assign(e.irradiance.size(), 0.0f);
+          for (std::size_t i = 0; i < caustic_e.size(); ++i) caustic_e[i] += e.irradiance[i];
+          caustic_dev += e.kernel_seconds;
+        }
       }
       caustic_time.host_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
       caustic_time.device_seconds = caustic_dev;

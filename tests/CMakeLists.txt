@@ -22,7 +22,8 @@ set(RG_SLOW_TESTS Bvh.HundredThousandTriangleSoupMatchesBruteForce
     VkGather.PeelAndListsAgreeOnCornellScenes Render.IndirectConvergesWithDirectionsAndResolution
     Render.CornellBoxTermsMatchReference Render.CornersWhereFloorMeetsWallsMatchReference
     Render.BlockContactEdgesMatchReference Render.CornellBoxDirectMatchesReferenceAndFallsWithS
-    Photons.FurnaceIrradianceWithinTwoPercentEverywhere)
+    Photons.FurnaceIrradianceWithinTwoPercentEverywhere HardScene.* Scenes/HardScene.*
+    Bench.TraceIsValidAndCsvHasARowPerStage Bench.SweepErrorsMatchCompare)
 list(JOIN RG_SLOW_TESTS ":" RG_SLOW_FILTER)
 # Lavapipe and PoCL each use every core; tests that run both in parallel only thrash.
 gtest_discover_tests(rastergi_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${RG_SLOW_FILTER}"

@@ -182,6 +182,31 @@ TEST_F(Cli, AbsurdSettingsAreRefused) {
   expect_error({"scene.json", "resolution[0]"});
 }
 
+// The render's settings: each absurd value is named in the message, and nothing is
+// written.
+TEST_F(Cli, AbsurdRenderSettingsAreRefused) {
+  auto expect = [&](const std::string& flags, const std::string& needle) {
+    Result r = run("render " + path("scene.json") + " -o " + path("out") + " " + flags);
+    EXPECT_NE(r.code, 0) << flags << ": " << r.out;
+    EXPECT_LT(r.code, 128) << "crashed: " << r.out;
+    EXPECT_NE(r.out.find(needle), std::string::npos) << flags << ": " << r.out;
+    EXPECT_FALSE(fs::exists(dir_ / "out" / "total.exr")) << flags << ": output left behind";
+  };
+  expect("--photons 0", "--photons");
+  expect("--photons 1000000000000", "--photons");
+  expect("--caustic-photons -5", "--caustic-photons");
+  expect("--width 0", "--width");
+  expect("--height 100000", "--height");
+  expect("--light-samples 0", "--light-samples");
+  expect("--directions 0", "--directions");
+  expect("--gather-res 100000", "--gather-res");
+  expect("--spp nan", "--spp");
+  expect("--irradiance-spacing -1", "--irradiance-spacing");
+  write("scene.json",
+        std::string(kGoodJson).replace(std::string(kGoodJson).find("40}"), 3, "-40}"));
+  expect("", "camera.fov_y");
+}
+
 TEST_F(Cli, CompareRefusesMismatchedImages) {
   ASSERT_EQ(run("reference " + path("scene.json") + " -o " + path("a")).code, 0);
   ASSERT_EQ(

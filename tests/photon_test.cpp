@@ -285,7 +285,15 @@ TEST(Photons, CausticMapOnlyWhereTheSceneHasMirrorOrGlass) {
   EXPECT_TRUE(mc.has_caustic_map);
   EXPECT_EQ(mc.specular_spheres.size(), 2u);
   EXPECT_GT(mc.caustic.size(), 1000u);
-  for (const RgPhoton& p : mc.caustic) ASSERT_EQ(p.prev, RG_PREV_SPECULAR);
+  for (const RgPhoton& p : mc.caustic) {
+    ASSERT_EQ(p.prev, RG_PREV_SPECULAR);
+    ASSERT_TRUE(p.caustic_path);  // the aimed pass's L S+ D photons only
+  }
+  // The global pass's L ..D S+ D photons, kept apart (their power is another pass's).
+  for (const RgPhoton& p : mc.caustic_via_diffuse) {
+    ASSERT_EQ(p.prev, RG_PREV_SPECULAR);
+    ASSERT_FALSE(p.caustic_path);
+  }
 }
 
 }  // namespace

@@ -29,18 +29,7 @@ Image ref_term(const std::string& scene, const char* term) {
   return read_image(test::source_path("scenes/" + scene + "/reference/" + term + ".exr"));
 }
 
-RenderResult render_checked(const Scene& s, const RenderOptions& o) {
-  vk::Context vk({"", true});
-  ClContext cl;
-  RenderResult r = render(vk, cl, s, o);
-  EXPECT_EQ(vk.validation_message_count(), 0u);
-  for (const std::string& m : vk.validation_messages()) ADD_FAILURE() << m;
-  std::size_t bad = 0;
-  for (const Image& t : r.terms)
-    for (float v : t.rgb) bad += !std::isfinite(v) || v < 0.0f;
-  EXPECT_EQ(bad, 0u) << "NaN, Inf or negative values";
-  return r;
-}
+using test::render_checked;
 
 // Few photons where a test reads only terms the photon maps do not enter.
 RenderOptions few_photons() {

@@ -1,8 +1,15 @@
 // In-memory test scenes.
 #include "test_scenes.h"
 
+#include <gtest/gtest.h>
+
+#include <cmath>
+
 #include <array>
 #include <sstream>
+
+#include "cl_context.h"
+#include "vk_context.h"
 
 namespace rg::test {
 MemoryFiles furnace_scene(const std::string& inner, int res, int spp) {
@@ -81,6 +88,19 @@ std::string joined(const std::vector<std::string>& lines) {
 
 std::string source_path(const std::string& rel) {
   return std::string(RASTERGI_SOURCE_DIR) + "/" + rel;
+}
+
+RenderResult render_checked(const Scene& s, const RenderOptions& o) {
+  vk::Context vk({"", true});
+  ClContext cl;
+  RenderResult r = render(vk, cl, s, o);
+  EXPECT_EQ(vk.validation_message_count(), 0u);
+  for (const std::string& m : vk.validation_messages()) ADD_FAILURE() << m;
+  std::size_t bad = 0;
+  for (const Image& t : r.terms)
+    for (float v : t.rgb) bad += !std::isfinite(v) || v < 0.0f;
+  EXPECT_EQ(bad, 0u) << "NaN, Inf or negative values";
+  return r;
 }
 
 }  // namespace rg::test

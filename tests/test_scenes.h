@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "error.h"
+#include "render.h"
 #include "scene.h"
 
 namespace rg::test {
@@ -29,6 +30,10 @@ class MemoryFiles : public SceneFiles {
 // 1 everywhere, analytically), optionally with a small octahedron of `inner` material
 // ("mirror" or "glass") at the centre. Camera inside, `res` x `res`.
 MemoryFiles furnace_scene(const std::string& inner, int res, int spp);
+
+// A render with validation on that also checks what every render must hold: no
+// validation message, no NaN, Inf or negative value in any term (gtest failures).
+RenderResult render_checked(const Scene& s, const RenderOptions& o);
 
 // The repository's scene folder, e.g. source_path("scenes/cornell-box").
 std::string source_path(const std::string& rel);
