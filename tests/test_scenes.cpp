@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cl_context.h"
+#include "render.h"
 #include "vk_context.h"
 
 namespace rg::test {

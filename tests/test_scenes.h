@@ -8,8 +8,13 @@
 #include <vector>
 
 #include "error.h"
-#include "render.h"
 #include "scene.h"
+
+namespace rg {
+// Declared only: the fuzz target includes this header without the Vulkan layer.
+struct RenderOptions;
+struct RenderResult;
+}  // namespace rg
 
 namespace rg::test {
 
