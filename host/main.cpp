@@ -161,13 +161,18 @@ std::string render_command(const RenderArgs& a, const rg::Scene& scene) {
   return c + (a.opt.serial ? " --serial" : "");
 }
 
+// The scene and the devices a command runs on, first on stderr.
+void announce(const rg::Scene& scene, const rg::ClContext& cl, const rg::vk::Context& vk) {
+  std::fprintf(stderr, "rastergi: %s: %zu triangles; OpenCL on %s, Vulkan on %s\n",
+               scene.source.c_str(), scene.triangles.size(), cl.info().device_name.c_str(),
+               vk.device_name().c_str());
+}
+
 int run_render(const RenderArgs& a, const Common& c) {
   rg::Scene scene = load(a.scene);
   rg::ClContext cl({c.cl_device});
   rg::vk::Context vk({c.vk_device, false});
-  std::fprintf(stderr, "rastergi: %s: %zu triangles; OpenCL on %s, Vulkan on %s\n",
-               scene.source.c_str(), scene.triangles.size(), cl.info().device_name.c_str(),
-               vk.device_name().c_str());
+  announce(scene, cl, vk);
   rg::RenderOptions o = a.opt;
   o.progress = !c.quiet;
   rg::RenderResult r = rg::render(vk, cl, scene, o);
@@ -354,9 +359,7 @@ int run_bench_cmd(BenchArgs& a, const Common& c) {
   rg::Scene scene = load(a.scene);
   rg::ClContext cl({c.cl_device});
   rg::vk::Context vk({c.vk_device, false});
-  std::fprintf(stderr, "rastergi: %s: %zu triangles; OpenCL on %s, Vulkan on %s\n",
-               scene.source.c_str(), scene.triangles.size(), cl.info().device_name.c_str(),
-               vk.device_name().c_str());
+  announce(scene, cl, vk);
   if (a.sweep) {
     a.sweep_settings.out = a.out;
     a.sweep_settings.progress = !c.quiet;

@@ -67,41 +67,33 @@ std::vector<ScalingSeries> run_scaling(vk::Context& vk, const ClContext& cl,
   }
   out.push_back(tris);
 
-  ScalingSeries px{"pixels", {}};
-  for (int r : st.resolutions) {
-    RenderOptions x = o;
+  // One parameter of the options at a time, on the plain room.
+  auto vary = [&](const char* name, const auto& values, auto&& set) {
+    ScalingSeries ser{name, {}};
+    for (const auto v : values) {
+      RenderOptions x = o;
+      const double size = set(x, v);
+      say(std::string(name) + " " + std::to_string(v));
+      ser.points.push_back(time_render(vk, cl, room, x, size));
+    }
+    out.push_back(ser);
+  };
+  vary("pixels", st.resolutions, [](RenderOptions& x, int r) {
     x.width = x.height = r;
-    say("resolution " + std::to_string(r));
-    px.points.push_back(time_render(vk, cl, room, x, double(r) * r));
-  }
-  out.push_back(px);
-
-  ScalingSeries ph{"photons", {}};
-  for (unsigned n : st.photons) {
-    RenderOptions x = o;
+    return double(r) * r;
+  });
+  vary("photons", st.photons, [](RenderOptions& x, unsigned n) {
     x.photons.global_photons = n;
-    say("photons " + std::to_string(n));
-    ph.points.push_back(time_render(vk, cl, room, x, n));
-  }
-  out.push_back(ph);
-
-  ScalingSeries ls{"light samples S", {}};
-  for (unsigned n : st.light_samples) {
-    RenderOptions x = o;
+    return double(n);
+  });
+  vary("light samples S", st.light_samples, [](RenderOptions& x, unsigned n) {
     x.light_samples = n;
-    say("S " + std::to_string(n));
-    ls.points.push_back(time_render(vk, cl, room, x, n));
-  }
-  out.push_back(ls);
-
-  ScalingSeries dd{"directions D", {}};
-  for (unsigned n : st.directions) {
-    RenderOptions x = o;
+    return double(n);
+  });
+  vary("directions D", st.directions, [](RenderOptions& x, unsigned n) {
     x.directions = n;
-    say("D " + std::to_string(n));
-    dd.points.push_back(time_render(vk, cl, room, x, n));
-  }
-  out.push_back(dd);
+    return double(n);
+  });
   return out;
 }
 
