@@ -1,10 +1,13 @@
 /* k-nearest-neighbour search in the pointerless kd-tree (host/kd_tree.h): a bounded
- * max-heap in private memory, a maximum radius, and a normal test that rejects photons
- * on surfaces facing another way, so corners and thin walls do not leak. */
+ * max-heap in private memory, a maximum radius, a normal test that rejects photons on
+ * surfaces facing another way, so corners and the far side of a thin wall do not leak,
+ * and the query's visibility star (cl/visibility_star.h), so a surface running on past
+ * a wall does not either. */
 #ifndef RASTERGI_KNN_H
 #define RASTERGI_KNN_H
 
 #include "photon_types.h"
+#include "visibility_star.h"
 
 #define RG_KD_STACK 64
 #define RG_NORMAL_COS 0.9f /* photons whose normal is within ~25 degrees count */
@@ -15,8 +18,18 @@
  * curvature is above ~5 search radii. */
 #define RG_SLAB_FRACTION 0.1f
 
-inline bool photon_accepted(__global const RgPhoton* p, float3 d, float3 n, float slab) {
-  return dot(vload3(0, p->normal), n) >= RG_NORMAL_COS && fabs(dot(d, n)) <= slab;
+inline bool photon_accepted(__global const RgPhoton* p, float3 d, float3 n, float slab,
+                            const Star* star) {
+  return dot(vload3(0, p->normal), n) >= RG_NORMAL_COS && fabs(dot(d, n)) <= slab &&
+         star_contains(star, d);
+}
+
+/* Whether the far side of a split at `split` on `axis` (q on the low side when delta <
+ * 0) reaches into the search box. */
+inline bool far_side_in_box(float delta, int axis, float split, float3 lo, float3 hi) {
+  float b = delta < 0.0f ? (axis == 0 ? hi.x : (axis == 1 ? hi.y : hi.z))
+                         : (axis == 0 ? lo.x : (axis == 1 ? lo.y : lo.z));
+  return delta < 0.0f ? b >= split : b <= split;
 }
 
 typedef struct {
@@ -54,17 +67,19 @@ inline void heap_push(KnnHeap* h, int k, float d2, int idx) {
   h->idx[i] = idx;
 }
 
-/* Fills h with the (up to) k nearest photons within max_r2 whose normal agrees with n.
+/* Fills h with the (up to) k nearest photons within max_r2 that photon_accepted takes.
  * Returns the squared search radius that bounds them: the k-th distance when k were
  * found, else max_r2. */
 inline float knn_search(__global const RgPhoton* ph, uint num, float3 q, float3 n, int k,
-                        float max_r2, KnnHeap* h) {
+                        float max_r2, const Star* star, KnnHeap* h) {
   int lo_s[RG_KD_STACK], hi_s[RG_KD_STACK];
   float pd_s[RG_KD_STACK];
   int sp = 0;
   h->n = 0;
   float r2 = max_r2;
   const float slab = RG_SLAB_FRACTION * sqrt(max_r2);
+  float3 blo, bhi;
+  star_box(star, q, n, slab, &blo, &bhi);
   lo_s[0] = 0;
   hi_s[0] = (int)num;
   pd_s[0] = 0.0f;
@@ -79,7 +94,7 @@ inline float knn_search(__global const RgPhoton* ph, uint num, float3 q, float3 
       float3 pos = vload3(0, p->pos);
       float3 d = pos - q;
       float d2 = dot(d, d);
-      if (d2 < r2 && photon_accepted(p, d, n, slab)) {
+      if (d2 < r2 && photon_accepted(p, d, n, slab, star)) {
         heap_push(h, k, d2, mid);
         if (h->n == k) r2 = h->d2[0];
       }
@@ -93,7 +108,8 @@ inline float knn_search(__global const RgPhoton* ph, uint num, float3 q, float3 
         nlo = mid + 1, nhi = hi, flo = lo, fhi = mid;
       }
       float pd = delta * delta;
-      if (pd < r2 && flo < fhi && sp < RG_KD_STACK) {
+      if (pd < r2 && flo < fhi && sp < RG_KD_STACK &&
+          far_side_in_box(delta, axis, p->pos[axis], blo, bhi)) {
         lo_s[sp] = flo;
         hi_s[sp] = fhi;
         pd_s[sp] = pd;
@@ -110,11 +126,13 @@ inline float knn_search(__global const RgPhoton* ph, uint num, float3 q, float3 
  * from the maximum radius, as knn_search), and how many there were: the fixed-radius
  * estimate, for counts beyond a private heap. */
 inline float3 range_sum(__global const RgPhoton* ph, uint num, float3 q, float3 n, float r2,
-                        float slab, int* count) {
+                        float slab, const Star* star, int* count) {
   int lo_s[RG_KD_STACK], hi_s[RG_KD_STACK];
   int sp = 1;
   float3 sum = (float3)(0.0f);
   *count = 0;
+  float3 blo, bhi;
+  star_box(star, q, n, slab, &blo, &bhi);
   lo_s[0] = 0;
   hi_s[0] = (int)num;
   while (sp > 0) {
@@ -124,7 +142,7 @@ inline float3 range_sum(__global const RgPhoton* ph, uint num, float3 q, float3 
       int mid = lo + (hi - lo) / 2;
       __global const RgPhoton* p = ph + mid;
       float3 d = vload3(0, p->pos) - q;
-      if (dot(d, d) < r2 && photon_accepted(p, d, n, slab)) {
+      if (dot(d, d) < r2 && photon_accepted(p, d, n, slab, star)) {
         sum += vload3(0, p->power);
         ++*count;
       }
@@ -137,7 +155,8 @@ inline float3 range_sum(__global const RgPhoton* ph, uint num, float3 q, float3 
       } else {
         nlo = mid + 1, nhi = hi, flo = lo, fhi = mid;
       }
-      if (delta * delta < r2 && flo < fhi && sp < RG_KD_STACK) {
+      if (delta * delta < r2 && flo < fhi && sp < RG_KD_STACK &&
+          far_side_in_box(delta, axis, p->pos[axis], blo, bhi)) {
         lo_s[sp] = flo;
         hi_s[sp] = fhi;
         ++sp;

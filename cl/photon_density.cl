@@ -11,17 +11,30 @@
 
 #define RG_PI 3.14159265358979323846f
 
+/* The query's visibility star, or one that sees everything when no occluders are given. */
+inline Star query_star(__global const RgTriangle* occ_tris, __global const RgBvhNode* occ_nodes,
+                       __constant const RgDensityParams* prm, float3 q, float3 n) {
+  if (prm->num_occluders == 0) return star_open(n, prm->max_radius);
+  Bvh occ;
+  occ.nodes = occ_nodes;
+  occ.tris = occ_tris;
+  return star_build(occ, q, n, prm->max_radius, prm->ray_epsilon);
+}
+
 __kernel void density_estimate(__global const RgPhoton* photons, __global const RgQuery* queries,
                                __constant const RgDensityParams* prm,
                                __global const RgTriangle* surf_tris,
-                               __global const RgBvhNode* surf_nodes, __global float4* out) {
+                               __global const RgBvhNode* surf_nodes,
+                               __global const RgTriangle* occ_tris,
+                               __global const RgBvhNode* occ_nodes, __global float4* out) {
   uint i = get_global_id(0);
   if (i >= prm->num_queries) return;
   float3 q = vload3(0, queries[i].pos), n = vload3(0, queries[i].normal);
+  const Star star = query_star(occ_tris, occ_nodes, prm, q, n);
   KnnHeap h;
   int k = (int)min(prm->k, (uint)RG_KNN_MAX);
   const float max_r2 = prm->max_radius * prm->max_radius;
-  float r2 = knn_search(photons, prm->num_photons, q, n, k, max_r2, &h);
+  float r2 = knn_search(photons, prm->num_photons, q, n, k, max_r2, &star, &h);
   float3 sum = (float3)(0.0f);
   int used = 0;
   /* When the k-th photon sets the radius it lies on the ball's edge; counting it would
@@ -41,21 +54,24 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
      * grows as r^2 in a plane, an edge or a corner alike) and sum them all: a fixed
      * radius has no k-th-photon bias, and the noise falls as 1/sqrt(range_count). */
     r2 = min(r2 * (float)prm->range_count / (float)(k - 1), max_r2);
-    sum = range_sum(photons, prm->num_photons, q, n, r2, RG_SLAB_FRACTION * prm->max_radius, &used);
+    sum = range_sum(photons, prm->num_photons, q, n, r2, RG_SLAB_FRACTION * prm->max_radius, &star,
+                    &used);
   } else {
     for (int j = first; j < h.n; ++j) sum += vload3(0, photons[h.idx[j]].power);
     used = h.n - first;
   }
-  float area = RG_PI * r2;
+  /* Without surfaces, past the area cap, or on a back face (its own surface is not
+   * among the front faces and no area is found): the disc, cut to the star. */
+  float area = star.occluded ? star_disc_area(&star, sqrt(r2)) : RG_PI * r2;
   if (prm->num_surface_tris > 0 && !prm->cone) {
     /* The cone filter's weights would need their integral over the clipped disc; it
-     * keeps the full disc. A query whose own surface is not among the front faces
-     * (a back face) finds no area and keeps pi r^2 too. */
-    float a =
-        surface_area_in_ball(surf_nodes, surf_tris, q, n, r2, RG_SLAB_FRACTION * prm->max_radius);
+     * keeps the full disc (cut to the star). */
+    float a = surface_area_in_ball(surf_nodes, surf_tris, q, n, r2,
+                                   RG_SLAB_FRACTION * prm->max_radius, &star);
     if (a > 0.0f) area = a;
   }
-  float3 e = r2 > 0.0f ? sum / area : (float3)(0.0f);
+  /* No area: the query sees none of its surface (a star closed all round). */
+  float3 e = r2 > 0.0f && area > 0.0f ? sum / area : (float3)(0.0f);
   out[i] = (float4)(e, (float)used);
 }
 
@@ -66,7 +82,9 @@ __kernel void knn_indices(__global const RgPhoton* photons, __global const RgQue
   if (i >= prm->num_queries) return;
   KnnHeap h;
   int k = (int)min(prm->k, (uint)RG_KNN_MAX);
-  knn_search(photons, prm->num_photons, vload3(0, queries[i].pos), vload3(0, queries[i].normal), k,
-             prm->max_radius * prm->max_radius, &h);
+  const float3 n = vload3(0, queries[i].normal);
+  const Star all = star_open(n, prm->max_radius);
+  knn_search(photons, prm->num_photons, vload3(0, queries[i].pos), n, k,
+             prm->max_radius * prm->max_radius, &all, &h);
   for (int j = 0; j < k; ++j) out[(size_t)i * k + j] = j < h.n ? h.idx[j] : -1;
 }

@@ -79,7 +79,7 @@ __kernel void trace_photons(__global const RgTriangle* tris, __global const RgBv
                             __global const int* tri_material, __global const RgMaterial* materials,
                             __global const RgPhotonLight* plights, __global const RgSphere* spheres,
                             __constant const RgPhotonParams* prm, __global RgPhoton* out,
-                            __global volatile uint* counter) {
+                            __global volatile uint* counter, __global volatile int* back_hits) {
   const uint i = get_global_id(0);
   if (i >= prm->num_photons) return;
   Bvh bvh;
@@ -138,6 +138,8 @@ __kernel void trace_photons(__global const RgTriangle* tris, __global const RgBv
     const float3 p = sf.p, n = sf.n;
     __global const RgMaterial* m = materials + tri_material[tri];
     if (m->type == RG_MAT_DIFFUSE) {
+      /* Light on a diffuse triangle's back: it gets a lattice on that side too. */
+      if (!(sf.cos_in > 0.0f)) atomic_or(back_hits + tri, 1);
       if (prm->num_spheres > 0) { /* caustic pass: L S+ D only */
         if (prev == RG_PREV_SPECULAR)
           store(out, counter, prm->capacity, p, power, -dir, n, prev, 1, i * RG_PHOTON_MAX_STORES);

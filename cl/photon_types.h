@@ -70,6 +70,8 @@ typedef struct RgDensityParams {
   float cone_k;            /* cone filter constant (Jensen's k >= 1) */
   rg_u32 range_count;      /* > k: widen to a radius expected to hold this many photons */
   rg_u32 num_surface_tris; /* 0: divide by pi r^2 (no surfaces given) */
+  rg_u32 num_occluders;    /* 0: no visibility star (every photon in the ball is seen) */
+  float ray_epsilon;       /* the star's rays run this far above the surface */
 } RgDensityParams;
 
 #define RG_KNN_MAX 128
@@ -92,7 +94,7 @@ static_assert(sizeof(RgPhotonLight) == 32);
 static_assert(sizeof(RgSphere) == 16);
 static_assert(sizeof(RgPhotonParams) == 32);
 static_assert(sizeof(RgQuery) == 32);
-static_assert(sizeof(RgDensityParams) == 32);
+static_assert(sizeof(RgDensityParams) == 40);
 static_assert(sizeof(RgSurfaceHit) == 48);
 #endif
 

@@ -68,6 +68,7 @@ std::vector<RgPhotonLight> allot(const Scene& scene, const SceneArrays& a, unsig
 struct PassResult {
   std::vector<RgPhoton> photons;
   std::vector<RgPhotonLight> lights;  // the allotment the pass emitted
+  std::vector<cl_int> back_hits;      // per BVH-order triangle: photons met its back
   PhotonPassStats stats;
 };
 
@@ -82,6 +83,7 @@ PassResult run_pass(const ClContext& cl, const ClScene& cs, const Scene& scene, 
   ClKernel k = make_kernel(prog, "trace_photons");
   ClMem pl = cl.upload(plights), sph = cl.upload(spheres);
   ClMem counter = cl.buffer(sizeof(cl_uint), CL_MEM_READ_WRITE);
+  res.back_hits.assign(cs.arrays.tris.size(), 0);
   RgPhotonParams prm{};
   prm.seed = s.seed;
   prm.num_photons = photons;
@@ -99,10 +101,12 @@ PassResult run_pass(const ClContext& cl, const ClScene& cs, const Scene& scene, 
     prm.capacity = static_cast<rg_u32>(capacity);
     ClMem out = cl.buffer(capacity * sizeof(RgPhoton), CL_MEM_WRITE_ONLY);
     ClMem prm_buf = cl.buffer(sizeof prm, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &prm);
+    ClMem back = cl.upload(res.back_hits, CL_MEM_READ_WRITE);
     const cl_uint zero = 0;
     CL_CHECK(clEnqueueWriteBuffer(cl.queue(), counter.get(), CL_TRUE, 0, sizeof zero, &zero, 0,
                                   nullptr, nullptr));
-    set_args(k, cs.tris, cs.nodes, cs.tri_material, cs.materials, pl, sph, prm_buf, out, counter);
+    set_args(k, cs.tris, cs.nodes, cs.tri_material, cs.materials, pl, sph, prm_buf, out, counter,
+             back);
     res.stats.trace_seconds += cl.run(k, photons);
     cl_uint stored = 0;
     cl.read(counter, &stored, sizeof stored);
@@ -112,6 +116,7 @@ PassResult run_pass(const ClContext& cl, const ClScene& cs, const Scene& scene, 
     }
     res.photons.resize(stored);
     if (stored) cl.read(out, res.photons.data(), stored * sizeof(RgPhoton));
+    cl.read(back, res.back_hits.data(), res.back_hits.size() * sizeof(cl_int));
     break;
   }
   auto t = std::chrono::steady_clock::now();
@@ -170,6 +175,10 @@ PhotonMaps trace_photon_maps(const ClContext& cl, const ClScene& cs, const Scene
   for (const RgPhotonLight& l : g.lights)
     for (int c = 0; c < 3; ++c) maps.emitted_power[c] += static_cast<double>(l.power[c]) * l.count;
   maps.global_stats = g.stats;
+  // The global pass's photons are the ones the lattice is estimated from.
+  maps.back_lit.assign(scene.triangles.size(), 0);
+  for (std::size_t i = 0; i < g.back_hits.size(); ++i)
+    if (g.back_hits[i]) maps.back_lit[cs.arrays.bvh.prim_index[i]] = 1;
   maps.specular_spheres = specular_bounding_spheres(scene);
   maps.has_caustic_map = !maps.specular_spheres.empty() && s.caustic_photons > 0;
   if (maps.has_caustic_map) {

@@ -3,6 +3,7 @@
 // kd-trees the density kernels search.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "cl/photon_types.h"
@@ -36,6 +37,10 @@ struct PhotonMaps {
   // them dominate each estimate, and the more aimed photons, the worse that gets.
   std::vector<RgPhoton> caustic_via_diffuse;
   bool has_caustic_map = false;
+  // Per scene triangle: 1 where photons reached a diffuse triangle's back face (a wall
+  // wound the wrong way, a free-standing panel lit from behind), which then needs
+  // irradiance on that side too (irradiance_lattice.h).
+  std::vector<std::uint8_t> back_lit;
   std::vector<RgSphere> specular_spheres;
   double emitted_power[3] = {0, 0, 0};  // sum over the global pass's photons, in double
   double light_power[3] = {0, 0, 0};    // the lights' total power, Le * area * pi

@@ -19,14 +19,18 @@ PhotonStage run_photon_stage(const ClContext& cl, const ClScene& cs, const Scene
   st.caustic_density.k = s.k_caustic;
   st.caustic_density.max_radius = s.max_radius_caustic > 0 ? s.max_radius_caustic : 0.02f * diag;
   st.caustic_density.cone = true;
-  st.global = std::make_unique<PhotonDensity>(cl, st.maps.global, diffuse_triangles(scene));
-  if (st.maps.has_caustic_map) st.caustic = std::make_unique<PhotonDensity>(cl, st.maps.caustic);
+  st.geometry = density_geometry(scene, cs.arrays, st.maps.back_lit);
+  st.global = std::make_unique<PhotonDensity>(cl, st.maps.global, &st.geometry);
+  if (st.maps.has_caustic_map)
+    st.caustic = std::make_unique<PhotonDensity>(cl, st.maps.caustic, &st.geometry);
   if (!st.maps.caustic_via_diffuse.empty())
-    st.caustic_via_diffuse = std::make_unique<PhotonDensity>(cl, st.maps.caustic_via_diffuse);
+    st.caustic_via_diffuse =
+        std::make_unique<PhotonDensity>(cl, st.maps.caustic_via_diffuse, &st.geometry);
   LatticeSettings ls;
   ls.spacing = s.lattice_spacing;
-  st.lattice =
-      precompute_irradiance(scene, *st.global, st.maps.global.size(), st.global_density, ls);
+  ls.inset = 4.0f * cs.arrays.ray_epsilon;
+  st.lattice = precompute_irradiance(scene, *st.global, st.maps.global.size(), st.global_density,
+                                     ls, st.maps.back_lit);
   return st;
 }
 
@@ -69,8 +73,13 @@ PhotonView render_photon_view(const ClContext& cl, const ClScene& cs, const Scen
     const RgMaterial& m = scene.materials[scene.tri_material[hit.triangle]];
     const glm::vec3 albedo(m.color[0], m.color[1], m.color[2]);
     const glm::vec3 wgt(hit.weight[0], hit.weight[1], hit.weight[2]);
-    const glm::vec3 L =
-        wgt * albedo / std::numbers::pi_v<float> * st.lattice.at(hit.triangle, hit.b1, hit.b2);
+    const RgTriangle& tr = scene.triangles[hit.triangle];
+    const glm::vec3 v0(tr.v0[0], tr.v0[1], tr.v0[2]);
+    const glm::vec3 ng = glm::cross(glm::vec3(tr.v1[0], tr.v1[1], tr.v1[2]) - v0,
+                                    glm::vec3(tr.v2[0], tr.v2[1], tr.v2[2]) - v0);
+    const bool back = glm::dot(ng, glm::vec3(hit.normal[0], hit.normal[1], hit.normal[2])) < 0.0f;
+    const glm::vec3 L = wgt * albedo / std::numbers::pi_v<float> *
+                        st.lattice.at(hit.triangle, hit.b1, hit.b2, back);
     float* px = v.irradiance.rgb.data() + 3 * (i / spp);
     for (int c = 0; c < 3; ++c) px[c] += L[c] * inv;
     RgQuery q{};

@@ -28,6 +28,7 @@ struct PhotonStageSettings {
 
 struct PhotonStage {
   PhotonMaps maps;
+  DensityGeometry geometry;
   std::unique_ptr<PhotonDensity> global, caustic;
   std::unique_ptr<PhotonDensity> caustic_via_diffuse;  // null when the global pass made none
   DensitySettings global_density, caustic_density;

@@ -95,7 +95,6 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   PhotonSettings ps = o.photons;
   ps.seed = o.seed;
   PhotonMaps maps = trace_photon_maps(cl, cs, scene, ps);
-  const std::vector<RgTriangle> surfaces = diffuse_triangles(scene);
   r.global_photons = maps.global.size();
   r.caustic_photons = maps.caustic.size();
   clock.end(maps.global_stats.trace_seconds + maps.caustic_stats.trace_seconds);
@@ -105,15 +104,19 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   // path) precomputed on a lattice over the model.
   clock.begin("irradiance on the model");
   IrradianceLattice lattice;
+  const DensityGeometry geometry = density_geometry(scene, cs.arrays, maps.back_lit);
   {
-    PhotonDensity global_map(cl, maps.global, surfaces);
+    PhotonDensity global_map(cl, maps.global, &geometry);
     DensitySettings d;
     d.k = o.k_irradiance;
     d.max_radius = 0.05f * glm::length(scene.bounds_max() - scene.bounds_min());
     LatticeSettings ls;
     ls.spacing = o.irradiance_spacing;
     ls.photons_per_sample = o.photons_per_sample;
-    lattice = precompute_irradiance(scene, global_map, maps.global.size(), d, ls);
+    ls.inset = 4.0f * cs.arrays.ray_epsilon;
+    // The final gather reads the whole lattice (RGB floats) through one storage buffer.
+    ls.max_samples = vk.properties().limits.maxStorageBufferRange / (3 * sizeof(float));
+    lattice = precompute_irradiance(scene, global_map, maps.global.size(), d, ls, maps.back_lit);
   }
   r.irradiance_samples = lattice.samples();
   clock.end(lattice.seconds);
@@ -184,7 +187,7 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
         // its own (photon_map.h says why) and summed.
         for (const std::vector<RgPhoton>* set : {&maps.caustic, &maps.caustic_via_diffuse}) {
           if (set->empty()) continue;
-          PhotonDensity caustic_map(ccl, *set, surfaces);
+          PhotonDensity caustic_map(ccl, *set, &geometry);
           DensityResult e = caustic_map.estimate(queries, d);
           if (caustic_e.empty()) caustic_e.assign(e.irradiance.size(), 0.0f);
           for (std::size_t i = 0; i < caustic_e.size(); ++i) caustic_e[i] += e.irradiance[i];

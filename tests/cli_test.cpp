@@ -207,6 +207,42 @@ TEST_F(Cli, AbsurdRenderSettingsAreRefused) {
   expect("", "camera.fov_y");
 }
 
+// Files cut short, as by a failed copy: each still gets a message naming the file (and
+// the line where there is one), never a picture of half a scene.
+TEST_F(Cli, TruncatedObjAndMtl) {
+  const std::string obj(kGoodObj), mtl(kGoodMtl);
+  write("s.obj", obj.substr(0, obj.rfind("7 8")));  // the lamp's face cut to "f 5 6 "
+  expect_error({"s.obj:13", "face needs at least 3 vertices"});
+  write("s.obj", obj.substr(0, obj.rfind("usemtl lamp")));  // the lamp cut off whole
+  expect_error({"no emitter", "s.obj"});
+  write("s.obj", obj.substr(0, obj.rfind("0.2\nf 5")) + "\nf 5 6 7 8\n");  // "v -0.2 1 -"
+  expect_error({"s.obj:12"});
+  write("s.obj", obj);
+  write("s.mtl", mtl.substr(0, mtl.size() - 3));  // "Ke 5 5"
+  expect_error({"s.mtl:5", "'Ke'"});
+}
+
+// A scene whose irradiance lattice cannot fit the Vulkan device's storage buffer (here
+// 200 quads at the finest level, 26M samples) is refused once the spacing is known,
+// before the lattice is allocated or estimated, naming the setting to change.
+TEST_F(Cli, LatticeTooLargeForTheDeviceIsRefused) {
+  std::string obj(kGoodObj);
+  for (int q = 0; q < 200; ++q) {
+    const std::string y = std::to_string(0.001 * (q + 1));
+    obj += "usemtl floor\nv -1 " + y + " -1\nv 1 " + y + " -1\nv 1 " + y + " 1\nv -1 " + y +
+           " 1\nf -1 -2 -3 -4\n";
+  }
+  write("s.obj", obj);
+  Result r = run("render " + path("scene.json") + " -o " + path("out") +
+                 " --photons 10000 --caustic-photons 0 --irradiance-spacing 0.0001");
+  EXPECT_NE(r.code, 0) << r.out;
+  EXPECT_LT(r.code, 128) << "crashed: " << r.out;
+  for (const char* needle :
+       {"irradiance lattice would hold", "storage buffer", "--irradiance-spacing"})
+    EXPECT_NE(r.out.find(needle), std::string::npos) << needle << " in: " << r.out;
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "total.exr")) << "output left behind";
+}
+
 TEST_F(Cli, CompareRefusesMismatchedImages) {
   ASSERT_EQ(run("reference " + path("scene.json") + " -o " + path("a")).code, 0);
   ASSERT_EQ(

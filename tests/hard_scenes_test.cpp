@@ -22,9 +22,9 @@ struct HardCase {
 };
 
 // Regression bounds: about twice the relMSE each scene has at the defaults on this
-// machine (measured values in the comments; the issue 7 note has them all). They say
-// "no worse than now", not "good enough": where a case is wrong, the DISABLED_ tests
-// below hold it to what is right, and the note says why it fails.
+// machine (measured values in the comments; the issue 7 notes have them all). They say
+// "no worse than now"; the two cases that were wrong (thin wall, flipped wall) have
+// their own tests below, held to what is right.
 const HardCase kCases[] = {
     {"flush-light", 0.003, {}},                 // 0.0013: the light in the ceiling's plane
     {"coplanar-quads", 0.006, {}},              // 0.0031: z-fighting, same material
@@ -90,22 +90,21 @@ TEST(HardScene, ThinWallLeaksNoDirectEmittedOrCausticLight) {
     EXPECT_EQ(lit_values(r.terms[t]), 0u) << kTermNames[t];
 }
 
-// KNOWN FAILURE (issue 7 note): the global map's k-NN takes photons from the lit room's
-// floor, ceiling and back wall, 1 mm away and facing the same way, into the dark room's
-// lattice, so every pixel of the indirect term is lit. Needs photons and queries tagged
-// with their connected surface (or a visibility test) before it can pass.
-TEST(HardScene, DISABLED_ThinWallLeaksNoIndirectLight) {
+// The global map's k-NN used to take photons from the lit room's floor, ceiling and
+// back wall, 1 mm away and facing the same way, into the dark room's lattice, so every
+// pixel of the indirect term was lit; the visibility star (cl/visibility_star.h) keeps
+// them out.
+TEST(HardScene, ThinWallLeaksNoIndirectLight) {
   const Scene s = load_scene(test::source_path("scenes/hard/thin-wall"));
   const RenderResult r = test::render_checked(s, RenderOptions());
   EXPECT_EQ(lit_values(r.terms[RG_TERM_INDIRECT]), 0u);
 }
 
-// KNOWN FAILURE (issue 7 note): the back wall is wound facing out of the room. The path
-// tracer shades diffuse surfaces on both sides; rastergi precomputes irradiance on the
-// front face only, so the wall's light is missing from the indirect term (relMSE 0.025,
-// total 0.0124 against the 0.003 a correct image gets here). Needs a back-side lattice
-// where photons arrive on the back.
-TEST(HardScene, DISABLED_FlippedWallMatchesReference) {
+// The back wall is wound facing out of the room. The path tracer shades diffuse surfaces
+// on both sides; rastergi used to keep irradiance for the front face only, so the wall's
+// light was missing from the indirect term (relMSE 0.025, total 0.0124). Now a triangle
+// that photons reach from behind gets a lattice on that side too (measured 0.0013).
+TEST(HardScene, FlippedWallMatchesReference) {
   const std::string dir = test::source_path("scenes/hard/flipped-wall");
   const RenderResult r = test::render_checked(load_scene(dir), RenderOptions());
   EXPECT_LT(relmse(r.total, read_image(dir + "/reference/total.exr")), 0.003);

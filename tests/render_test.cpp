@@ -95,7 +95,8 @@ Image provisional_indirect(const Scene& s, const RenderResult& r) {
   for (const RgPhoton& p : maps.global)
     if (p.prev == RG_PREV_DIFFUSE) sub.push_back(p);
   build_kd_tree(sub);
-  PhotonDensity dens(cl, sub, diffuse_triangles(s));
+  const DensityGeometry geo = density_geometry(s, cs.arrays);
+  PhotonDensity dens(cl, sub, &geo);
   DensitySettings d;
   d.k = 128;
   d.max_radius = 0.1f * glm::length(s.bounds_max() - s.bounds_min());

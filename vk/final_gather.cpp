@@ -52,7 +52,7 @@ static_assert(sizeof(ComputePush) == 40);
 
 struct Shade {
   float albedo[4];
-  uint32_t lattice[4];  // first sample, level
+  uint32_t lattice[4];  // first sample, level, first back-face sample (or kNoBack)
 };
 static_assert(sizeof(Shade) == 32);
 
@@ -199,7 +199,8 @@ FinalGather::FinalGather(Context& ctx, const std::vector<RgTriangle>& tris,
   if (!ctx.enabled_features().fragmentStoresAndAtomics)
     throw Error("final gather: the Vulkan device has no fragmentStoresAndAtomics");
   if (tris.empty()) throw Error("final gather: the scene has no triangles");
-  if (tris.size() > UINT32_MAX / 3 - 1)
+  // The resolve shader keeps two flags above the triangle index (gather_resolve.comp).
+  if (tris.size() >= (1u << 30) - 1)
     throw Error("final gather: " + std::to_string(tris.size()) + " triangles are too many");
   if (lattice.tri_first.size() != tris.size() || lattice.tri_level.size() != tris.size() ||
       albedo.size() != 3 * tris.size())
@@ -263,11 +264,14 @@ FinalGather::FinalGather(Context& ctx, const std::vector<RgTriangle>& tris,
     for (int c = 0; c < 3; ++c) s.albedo[c] = albedo[3 * t + c];
     s.lattice[0] = lattice.tri_first[t];
     s.lattice[1] = lattice.tri_level[t];
+    s.lattice[2] =
+        t < lattice.tri_back_first.size() ? lattice.tri_back_first[t] : IrradianceLattice::kNoBack;
     const uint64_t n = lattice.tri_level[t];
-    if (n > 0 &&
-        (uint64_t{lattice.tri_first[t]} + (n + 1) * (n + 2) / 2) * 3 > lattice.irradiance.size())
-      throw Error("internal error: final gather: triangle " + std::to_string(t) +
-                  "'s lattice samples lie outside the irradiance array");
+    for (const uint32_t first : {s.lattice[0], s.lattice[2]})
+      if (n > 0 && first != IrradianceLattice::kNoBack &&
+          (uint64_t{first} + (n + 1) * (n + 2) / 2) * 3 > lattice.irradiance.size())
+        throw Error("internal error: final gather: triangle " + std::to_string(t) +
+                    "'s lattice samples lie outside the irradiance array");
   }
   shades_ = device_buffer(ctx, shades.data(), shades.size() * sizeof(Shade));
   const VkDeviceSize range = limits.maxStorageBufferRange;

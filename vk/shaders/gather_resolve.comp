@@ -37,7 +37,8 @@ struct Triangle {  // RgTriangle
 };
 struct Shade {       // per scene triangle
   vec4 albedo;       // rgb: albedo (0 for mirror and glass)
-  uvec4 lattice;     // x: first lattice sample, y: level n (0: no lattice)
+  uvec4 lattice;     // x: first lattice sample, y: level n (0: no lattice), z: first
+                     // sample of the back face's lattice (kNoBack: none)
 };
 struct Frame {  // a direction's view, the floats gather_ortho.vert projected with
   vec4 right;
@@ -97,13 +98,27 @@ void texels_of(Frame f, vec3 p, out ivec2 t[4]) {
 }
 
 // Folds triangle t into the nearest-so-far (best, best_t = triangle + 1, bit 31 set when
-// the ray meets t's plane outside t). The ray meets t's plane at lambda along w; the hit
-// is "inside" when it is within a quarter texel of t (so shared edges belong to both
-// triangles). An inside hit beats any plane-only one, then the smaller lambda, then the
-// smaller triangle: the same result in any order of candidates. With the triangles'
-// edges rasterized as lines too (final_gather.cpp), the triangle a ray meets is among
-// the candidates of x's texel or of the three next to it, also when it is seen edge-on.
+// the ray meets t's plane outside t, bit 30 when only within the tolerance below). The
+// ray meets t's plane at lambda along w; the hit is "inside" when it is within half a
+// texel of t (so shared edges belong to both triangles). An inside hit beats any
+// plane-only one, then the smaller lambda (see beats()), then the smaller triangle: the
+// same result in any order of candidates. With the triangles' edges rasterized as lines
+// too (final_gather.cpp), the triangle a ray meets is among the candidates of x's texel
+// or of the three next to it, also when it is seen edge-on.
 const uint kPlaneOnly = 0x80000000u;
+const uint kNear = 0x40000000u;
+const uint kFlags = kPlaneOnly | kNear;
+
+// Whether inside hit (la, ka) beats inside hit (lb, kb). Coplanar surfaces meet the ray
+// at the same lambda to rounding; there a hit truly inside its triangle beats one only
+// within the tolerance, so a ceiling running on past a thin wall (the same plane, a
+// millimetre away) does not lend its light to the other side. Otherwise the nearer.
+bool beats(float la, uint ka, float lb, uint kb) {
+  bool near_a = (ka & kNear) != 0u, near_b = (kb & kNear) != 0u;
+  if (near_a != near_b && abs(la - lb) <= 1e-5 * max(la, lb)) return near_b;
+  return la < lb || (la == lb && (ka & ~kFlags) < (kb & ~kFlags));
+}
+
 void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
   vec3 v0 = tris[t].v0.xyz;
   vec3 e1 = tris[t].v1.xyz - v0, e2 = tris[t].v2.xyz - v0;
@@ -127,16 +142,19 @@ void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
     c2 /= cs;
   }
   vec3 off = (b1 - c1) * e1 + (b2 - c2) * e2;
-  bool inside_t = dot(off, off) <= 0.25 * pc.texel * pc.texel;
-  uint key = (t + 1u) | (inside_t ? 0u : kPlaneOnly);
+  float off2 = dot(off, off);
+  bool inside_t = off2 <= 0.25 * pc.texel * pc.texel;
+  uint key = (t + 1u) | (inside_t ? (off2 > 0.0 ? kNear : 0u) : kPlaneOnly);
   bool best_inside = best_t != 0u && (best_t & kPlaneOnly) == 0u;
   bool better;
   if (best_t == 0u)
     better = true;
   else if (inside_t != best_inside)
     better = inside_t;
+  else if (inside_t)
+    better = beats(lambda, key, best, best_t);
   else
-    better = lambda < best || (lambda == best && (key & ~kPlaneOnly) < (best_t & ~kPlaneOnly));
+    better = lambda < best || (lambda == best && (key & ~kFlags) < (best_t & ~kFlags));
   if (better) {
     best = lambda;
     best_t = key;
@@ -144,16 +162,15 @@ void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
 }
 
 // The surface the ray meets, from the best of x's own texel (own) and of the three
-// next to it (fb): the nearer inside hit of the two; else a plane-only hit of x's own
+// next to it (fb): the better inside hit of the two; else a plane-only hit of x's own
 // texel, else of the others (within a texel of a concave edge x's texel centre's line
 // passes outside the corner). Returns triangle + 1 (0: none) and sets lambda.
 uint pick(float own, uint own_t, float fb, uint fb_t, out float lambda) {
   bool own_in = own_t != 0u && (own_t & kPlaneOnly) == 0u;
   bool fb_in = fb_t != 0u && (fb_t & kPlaneOnly) == 0u;
-  bool use_own = own_in ? !(fb_in && (fb < own || (fb == own && fb_t < own_t)))
-                        : (!fb_in && own_t != 0u);
+  bool use_own = own_in ? !(fb_in && beats(fb, fb_t, own, own_t)) : (!fb_in && own_t != 0u);
   lambda = use_own ? own : fb;
-  return (use_own ? own_t : fb_t) & ~kPlaneOnly;
+  return (use_own ? own_t : fb_t) & ~kFlags;
 }
 
 // IrradianceLattice::at (host/irradiance_lattice.cpp), the same steps in float.
@@ -175,15 +192,21 @@ vec3 lattice_at(uint first, uint n, float b1, float b2) {
          (1.0 - fy) * lattice_sample(first, n, i + 1u, j);
 }
 
-// albedo * E at p + lambda w on triangle t if its front face looks back along w, else 0
-// (a back face occludes but gives nothing). The barycentrics are clamped to the
-// triangle: the hit is on t's plane, within a texel of t.
+const uint kNoBack = 0xffffffffu;
+
+// albedo * E at p + lambda w on triangle t, from the lattice of the face the ray meets
+// (a back face without one, which no photon reached, occludes but gives nothing). The
+// barycentrics are clamped to the triangle: the hit is on t's plane, within a texel of t.
 vec3 radiance(uint t, vec3 p, vec3 w, float lambda) {
   uint n = shades[t].lattice.y;
   if (n == 0u) return vec3(0.0);
   vec3 v0 = tris[t].v0.xyz;
   vec3 e1 = tris[t].v1.xyz - v0, e2 = tris[t].v2.xyz - v0;
-  if (dot(cross(e1, e2), w) >= 0.0) return vec3(0.0);
+  uint first = shades[t].lattice.x;
+  if (dot(cross(e1, e2), w) >= 0.0) {
+    first = shades[t].lattice.z;
+    if (first == kNoBack) return vec3(0.0);
+  }
   vec3 h = p + lambda * w - v0;
   float d00 = dot(e1, e1), d01 = dot(e1, e2), d11 = dot(e2, e2);
   float d20 = dot(h, e1), d21 = dot(h, e2);
@@ -195,7 +218,7 @@ vec3 radiance(uint t, vec3 p, vec3 w, float lambda) {
     b1 /= sum;
     b2 /= sum;
   }
-  return shades[t].albedo.rgb * lattice_at(shades[t].lattice.x, n, b1, b2);
+  return shades[t].albedo.rgb * lattice_at(first, n, b1, b2);
 }
 
 // The nearest candidate in one texel's list, and the list's length.
