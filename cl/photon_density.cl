@@ -62,7 +62,7 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
   }
   /* Without surfaces, past the area cap, or on a back face (its own surface is not
    * among the front faces and no area is found): the disc, cut to the star. */
-  float area = star.occluded ? star_disc_area(&star, sqrt(r2)) : RG_PI * r2;
+  float area = star.blocked ? star_disc_area(&star, sqrt(r2)) : RG_PI * r2;
   if (prm->num_surface_tris > 0 && !prm->cone) {
     /* The cone filter's weights would need their integral over the clipped disc; it
      * keeps the full disc (cut to the star). */

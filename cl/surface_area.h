@@ -42,8 +42,9 @@ inline float ball_triangle_area(float3 q, float3 n, float r2, float slab, const 
                tc = (float2)(dot(cc, u), dot(cc, w));
   const float rho = sqrt(rho2);
   const float full = rg_disc_triangle_area(0.0f, 0.0f, rho, ta.x, ta.y, tb.x, tb.y, tc.x, tc.y);
-  return star->occluded && full > 0.0f ? star_triangle_disc_area(star, u, w, ta, tb, tc, rho, full)
-                                       : full;
+  return star->blocked && full > 0.0f
+             ? star_triangle_disc_area(star, n, ng, d, u, w, ta, tb, tc, rho, full)
+             : full;
 }
 
 /* The area, or -1 when more than RG_AREA_MAX_TRIS triangles overlap the ball. */

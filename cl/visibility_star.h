@@ -4,7 +4,9 @@
  * Photons outside the star and the surface area outside it are left out of the
  * estimate alike, so it stays a consistent density on the visible part. Without it, a
  * floor or ceiling running past a 1 mm wall lends the lit side's photons to the dark
- * side (the normal and slab tests of cl/knn.h pass them: same plane, same facing). */
+ * side (the normal and slab tests of cl/knn.h pass them: same plane, same facing).
+ * This fixes the estimates; a lattice sub-triangle that itself spans such a wall (one
+ * floor triangle under both rooms) still interpolates across it. */
 #ifndef RASTERGI_VISIBILITY_STAR_H
 #define RASTERGI_VISIBILITY_STAR_H
 
@@ -15,9 +17,8 @@
 
 #define RG_STAR_RAYS 8 /* star_contains finds the octant by comparisons */
 #define RG_STAR_PI 3.14159265358979323846f
-#define RG_STAR_COS_HALF 0.92387953f        /* cos(pi / RG_STAR_RAYS) */
-#define RG_STAR_COS_HALF_SECTOR 0.92387953f /* cos and sin of half a sector, pi / 8 */
-#define RG_STAR_SIN_HALF_SECTOR 0.38268343f
+#define RG_STAR_COS_HALF 0.92387953f /* cos and sin of half a sector, pi / RG_STAR_RAYS */
+#define RG_STAR_SIN_HALF 0.38268343f
 /* Hits on triangles facing within this of the query normal continue its surface (a
  * concave curve, a shallow ramp) and do not stop a ray: the same test as the photons'. */
 #define RG_STAR_CONTINUE_COS 0.9f
@@ -31,7 +32,6 @@ typedef struct {
   float2 h[RG_STAR_RAYS]; /* the star's vertices in (u, w), counter-clockwise */
   float far;              /* a clear ray's length: R / cos(pi / M) */
   int blocked;            /* bit i: ray i was stopped; 0: the star is the whole disc */
-  int occluded;           /* blocked != 0 */
 } Star;
 
 /* True when a triangle crosses the plane the rays run in (height eps over the query's
@@ -64,6 +64,12 @@ inline bool star_needs_rays(Bvh bvh, float3 o, float3 n, float R) {
   return false;
 }
 
+/* Vertex i of the clear polygon, before any ray was stopped. */
+inline float2 star_open_vertex(const Star* s, int i) {
+  float th = 2.0f * RG_STAR_PI * (float)i / (float)RG_STAR_RAYS;
+  return (float2)(s->far * cos(th), s->far * sin(th));
+}
+
 /* The star that sees the whole disc of radius R around q (normal n): every ray clear,
  * ending at R / cos(pi / M) so that the polygon holds the disc. The rays are cast that
  * far too: then a straight wall anywhere in the disc (at distance d < R) stops the ray
@@ -77,23 +83,12 @@ inline Star star_open(float3 n, float R) {
   /* Turned half a sector off the axes: on an axis-aligned model no ray then runs along
    * an edge line, in the plane of the surface meeting the query's there, where which
    * of the faces sharing the edge it meets is a matter of rounding. */
-  s.u = RG_STAR_COS_HALF_SECTOR * u0 + RG_STAR_SIN_HALF_SECTOR * w0;
+  s.u = RG_STAR_COS_HALF * u0 + RG_STAR_SIN_HALF * w0;
   s.w = cross(n, s.u);
-  s.occluded = 0;
   s.blocked = 0;
-  const float far = R / RG_STAR_COS_HALF;
-  s.far = far;
-  for (int i = 0; i < RG_STAR_RAYS; ++i) {
-    float th = 2.0f * RG_STAR_PI * (float)i / (float)RG_STAR_RAYS;
-    s.h[i] = (float2)(far * cos(th), far * sin(th));
-  }
+  s.far = R / RG_STAR_COS_HALF;
+  for (int i = 0; i < RG_STAR_RAYS; ++i) s.h[i] = star_open_vertex(&s, i);
   return s;
-}
-
-/* Vertex i of the clear polygon, before any ray was stopped. */
-inline float2 star_open_vertex(const Star* s, int i) {
-  float th = 2.0f * RG_STAR_PI * (float)i / (float)RG_STAR_RAYS;
-  return (float2)(s->far * cos(th), s->far * sin(th));
 }
 
 /* The star of radius R around q on the surface with normal n: rays from eps above q.
@@ -128,7 +123,6 @@ inline Star star_build(Bvh occ, float3 q, float3 n, float R, float eps) {
       }
       s.h[i] = h * (t / far);
       s.blocked |= 1 << i;
-      s.occluded = 1;
       break;
     }
   }
@@ -162,7 +156,7 @@ inline void star_sector(const Star* s, int i, float2* a, float2* b) {
 
 /* Whether the photon at offset d from the query lies in the star (seen from above). */
 inline bool star_contains(const Star* s, float3 d) {
-  if (!s->occluded) return true;
+  if (!s->blocked) return true;
   float2 p = (float2)(dot(d, s->u), dot(d, s->w));
   /* The octant holding p, by comparisons (this runs per photon). */
   int i;
@@ -202,14 +196,18 @@ inline int star_clip(float2* in, int n, float2 a, float2 b, float2* out) {
 }
 
 /* Area of disc(0, rho) intersected with the triangle (t0, t1, t2) (counter-clockwise)
- * and the star, in the coordinates (u2, w2) of the triangle's plane, whose origin is
- * the query's projection; `full` is the area without the star. What lies outside the
- * star is cut from it sector by sector: in a sector with a stopped ray, the quad between
- * the sector's edge (a, b) and the clear polygon's (A, B), both carried into that plane
- * (it faces within ~25 degrees of the query's, so the map keeps the order). Most
- * triangles lie wholly on the query's side of every such edge and cost one test. */
-inline float star_triangle_disc_area(const Star* s, float3 u2, float3 w2, float2 t0, float2 t1,
-                                     float2 t2, float rho, float full) {
+ * and the star, in the coordinates (u2, w2) of the triangle's plane (unit normal ng, at
+ * signed distance d below the query along it), whose origin is the query's projection;
+ * `full` is the area without the star. What lies outside the star is cut from it sector
+ * by sector: in a sector with a stopped ray, the quad between the sector's edge (a, b)
+ * and the clear polygon's (A, B). The quad is carried into the triangle's plane along
+ * the query normal n, as star_contains sees the photons (it faces within ~25 degrees of
+ * the query's, so the map keeps the order). Most triangles lie wholly on the query's
+ * side of every such edge and cost one test. */
+inline float star_triangle_disc_area(const Star* s, float3 n, float3 ng, float d, float3 u2,
+                                     float3 w2, float2 t0, float2 t1, float2 t2, float rho,
+                                     float full) {
+  const float nn = dot(n, ng);
   float area = full;
   for (int i = 0; i < RG_STAR_RAYS; ++i) {
     const int j = (i + 1) % RG_STAR_RAYS;
@@ -219,6 +217,7 @@ inline float star_triangle_disc_area(const Star* s, float3 u2, float3 w2, float2
     float2 q4[4] = {sa, star_open_vertex(s, i), star_open_vertex(s, j), sb};
     for (int k = 0; k < 4; ++k) {
       float3 p = q4[k].x * s->u + q4[k].y * s->w;
+      p -= ((d + dot(p, ng)) / nn) * n; /* down n onto the triangle's plane */
       q4[k] = (float2)(dot(p, u2), dot(p, w2));
     }
     float2 a = q4[0], e = q4[3] - q4[0];

@@ -2,8 +2,9 @@
 // carries a barycentric lattice of sample points, level n (n+1)(n+2)/2 samples spaced
 // at most `spacing` apart along its edges; a point's irradiance interpolates the three
 // lattice samples of the sub-triangle holding it. Lattice points on a shared edge sit at
-// the same positions in both triangles, so coplanar neighbours agree there and no
-// gutters are needed (unlike a texel atlas). Outgoing radiance is albedo/pi * E.
+// the same positions in both triangles (to the inset below, a few ray epsilons), so
+// coplanar neighbours agree there and no gutters are needed (unlike a texel atlas).
+// Outgoing radiance is albedo/pi * E.
 // Diffuse surfaces are two-sided: a triangle that photons reached from behind gets a
 // second lattice for its back face.
 #pragma once
@@ -35,6 +36,9 @@ struct IrradianceLattice {
   glm::vec3 at(int tri, float b1, float b2, bool back = false) const;
 };
 
+// The inset the renderer uses, in ray epsilons (SceneArrays::ray_epsilon).
+constexpr float kInsetRayEpsilons = 4.0f;
+
 struct LatticeSettings {
   float spacing = 0.0f;             // 0: derived from the photon count
   float photons_per_sample = 4.0f;  // ... so that each sample has about this many
@@ -42,7 +46,7 @@ struct LatticeSettings {
   // Samples on a triangle's edges and corners are moved this far (at most a quarter of
   // the way) toward its centroid: an edge where the surface meets a wall then lies
   // strictly ahead of them, and the visibility star's rays (cl/visibility_star.h) stop
-  // there instead of starting on it. Scene units; render uses 4 ray epsilons.
+  // there instead of starting on it. Scene units: kInsetRayEpsilons ray epsilons.
   float inset = 0.0f;
   std::uint64_t max_samples = 0;  // 0: no limit but the 32-bit indices
 };

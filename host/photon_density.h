@@ -15,7 +15,7 @@ struct SceneArrays;
 struct Scene;
 
 // The geometry density estimates consult, built once per scene on the host and shared
-// by every map (each uploads it to its own context). Both BVHs are in BVH order.
+// by every map (each uploads what it needs to its context). Both BVHs are in BVH order.
 struct DensityGeometry {
   // The diffuse triangles photons are stored on: the box filter divides by their area
   // inside the search ball (and the visibility star) instead of pi r^2.

@@ -68,7 +68,8 @@ std::vector<RgPhotonLight> allot(const Scene& scene, const SceneArrays& a, unsig
 struct PassResult {
   std::vector<RgPhoton> photons;
   std::vector<RgPhotonLight> lights;  // the allotment the pass emitted
-  std::vector<cl_int> back_hits;      // per BVH-order triangle: photons met its back
+  std::vector<cl_int> back_hits;      // per BVH-order triangle: photons met its back (the
+                                      // global pass: only its photons make the lattice)
   PhotonPassStats stats;
 };
 
@@ -116,7 +117,7 @@ PassResult run_pass(const ClContext& cl, const ClScene& cs, const Scene& scene, 
     }
     res.photons.resize(stored);
     if (stored) cl.read(out, res.photons.data(), stored * sizeof(RgPhoton));
-    cl.read(back, res.back_hits.data(), res.back_hits.size() * sizeof(cl_int));
+    if (!aimed) cl.read(back, res.back_hits.data(), res.back_hits.size() * sizeof(cl_int));
     break;
   }
   auto t = std::chrono::steady_clock::now();

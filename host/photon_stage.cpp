@@ -28,7 +28,7 @@ PhotonStage run_photon_stage(const ClContext& cl, const ClScene& cs, const Scene
         std::make_unique<PhotonDensity>(cl, st.maps.caustic_via_diffuse, &st.geometry);
   LatticeSettings ls;
   ls.spacing = s.lattice_spacing;
-  ls.inset = 4.0f * cs.arrays.ray_epsilon;
+  ls.inset = kInsetRayEpsilons * cs.arrays.ray_epsilon;
   st.lattice = precompute_irradiance(scene, *st.global, st.maps.global.size(), st.global_density,
                                      ls, st.maps.back_lit);
   return st;

@@ -113,7 +113,7 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
     LatticeSettings ls;
     ls.spacing = o.irradiance_spacing;
     ls.photons_per_sample = o.photons_per_sample;
-    ls.inset = 4.0f * cs.arrays.ray_epsilon;
+    ls.inset = kInsetRayEpsilons * cs.arrays.ray_epsilon;
     // The final gather reads the whole lattice (RGB floats) through one storage buffer.
     ls.max_samples = vk.properties().limits.maxStorageBufferRange / (3 * sizeof(float));
     lattice = precompute_irradiance(scene, global_map, maps.global.size(), d, ls, maps.back_lit);

@@ -222,12 +222,14 @@ TEST_F(Cli, TruncatedObjAndMtl) {
   expect_error({"s.mtl:5", "'Ke'"});
 }
 
-// A scene whose irradiance lattice cannot fit the Vulkan device's storage buffer (here
-// 200 quads at the finest level, 26M samples) is refused once the spacing is known,
-// before the lattice is allocated or estimated, naming the setting to change.
+// A scene whose irradiance lattice cannot fit the device (here 20000 quads at the finest
+// level: 5.3G samples, beyond the 32-bit sample indices and any device's storage buffer)
+// is refused once the spacing is known, before anything is allocated or estimated for
+// it, naming the setting to change. (On lavapipe, whose storage buffer holds 11M samples,
+// a scene a hundred times smaller is refused the same way, naming the device's limit.)
 TEST_F(Cli, LatticeTooLargeForTheDeviceIsRefused) {
   std::string obj(kGoodObj);
-  for (int q = 0; q < 200; ++q) {
+  for (int q = 0; q < 20000; ++q) {
     const std::string y = std::to_string(0.001 * (q + 1));
     obj += "usemtl floor\nv -1 " + y + " -1\nv 1 " + y + " -1\nv 1 " + y + " 1\nv -1 " + y +
            " 1\nf -1 -2 -3 -4\n";
@@ -237,8 +239,7 @@ TEST_F(Cli, LatticeTooLargeForTheDeviceIsRefused) {
                  " --photons 10000 --caustic-photons 0 --irradiance-spacing 0.0001");
   EXPECT_NE(r.code, 0) << r.out;
   EXPECT_LT(r.code, 128) << "crashed: " << r.out;
-  for (const char* needle :
-       {"irradiance lattice would hold", "storage buffer", "--irradiance-spacing"})
+  for (const char* needle : {"irradiance lattice would hold", "--irradiance-spacing"})
     EXPECT_NE(r.out.find(needle), std::string::npos) << needle << " in: " << r.out;
   EXPECT_FALSE(fs::exists(dir_ / "out" / "total.exr")) << "output left behind";
 }

@@ -184,7 +184,7 @@ FurnaceStats furnace_irradiance(const DensitySettings& d, unsigned photons, floa
   PhotonDensity dens(cl, m.global, &geo);
   LatticeSettings ls;
   ls.spacing = spacing;
-  ls.inset = 4.0f * cs.arrays.ray_epsilon;  // as the renderer's
+  ls.inset = kInsetRayEpsilons * cs.arrays.ray_epsilon;  // as the renderer's
   IrradianceLattice L = precompute_irradiance(s, dens, m.global.size(), d, ls);
   FurnaceStats st;
   double sum = 0.0, sum2 = 0.0, edge_sum = 0.0;

@@ -319,13 +319,21 @@ TEST(Render, SelectiveAaLowersTheErrorOnEdgePixels) {
 // epsilon is relative to the scene (or to the coordinates' magnitude), so the direct
 // term is the same image. Measured: 2e-6 (translated), ~1e-7 (scaled); before the light
 // samples were lifted off their triangle, the translated box lost 6% of its direct
-// light to the light occluding itself (relMSE 4.6e-4).
-TEST(Render, TranslatedAndScaledCornellBoxGivesTheSameDirectTerm) {
+// light to the light occluding itself (relMSE 4.6e-4). The whole image goes through
+// photon paths that rounding sends elsewhere, so it is not the same image to the bit:
+// each must be as close to the stored path-traced reference as the original is (8
+// directions and 20k photons make most of the error), within 10%. Measured: 0.0262 for
+// the original, 0.0263, 0.0262, 0.0262 for the three.
+TEST(Render, TranslatedAndScaledCornellBoxGivesTheSameDirectTermAndError) {
   const Scene base = load_scene(test::source_path("scenes/cornell-box"));
+  const Image truth = read_image(test::source_path("scenes/cornell-box/reference/total.exr"));
   RenderOptions o = few_photons();
   o.light_samples = 16;
   o.directions = 8;
-  const Image ref = render_checked(base, o).terms[RG_TERM_DIRECT];
+  const RenderResult r0 = render_checked(base, o);
+  const Image& ref = r0.terms[RG_TERM_DIRECT];
+  const double e0 = relmse(r0.total, truth);
+  std::printf("cornell-box: total relMSE %.3g against the reference\n", e0);
   for (auto [scale, shift] :
        {std::pair{1.0f, 1e5f}, std::pair{1e-3f, 0.0f}, std::pair{1e3f, 0.0f}}) {
     Scene s = base;
@@ -338,10 +346,14 @@ TEST(Render, TranslatedAndScaledCornellBoxGivesTheSameDirectTerm) {
       move(t.v2);
     }
     for (glm::vec3* p : {&s.camera.eye, &s.camera.look_at}) *p = *p * scale + glm::vec3(shift);
-    const double e = relmse(render_checked(s, o).terms[RG_TERM_DIRECT], ref);
-    std::printf("cornell-box x %g + %g: direct relMSE %.3g against the original\n", scale, shift,
-                e);
+    const RenderResult r = render_checked(s, o);
+    const double e = relmse(r.terms[RG_TERM_DIRECT], ref), et = relmse(r.total, truth);
+    std::printf(
+        "cornell-box x %g + %g: direct relMSE %.3g against the original, total %.3g "
+        "against the reference\n",
+        scale, shift, e, et);
     EXPECT_LT(e, 1e-4) << scale << " " << shift;
+    EXPECT_LT(et, 1.1 * e0) << scale << " " << shift;
   }
 }
 
