@@ -35,10 +35,15 @@ typedef struct {
 } Star;
 
 /* True when a triangle crosses the plane the rays run in (height eps over the query's
- * tangent plane) within distance R of o: only such a triangle can stop a ray. */
+ * tangent plane) within distance R of o: only such a triangle can stop a ray. False
+ * past RG_STAR_MAX_LOOKS triangles looked at: like the area's cap (cl/surface_area.h),
+ * a ball over that many triangles lies on a finely tessellated surface, smooth at its
+ * scale, where the walk (thousands of triangles) and the rays that graze it would cost
+ * the 1M-triangle lattice 7x (24 s -> 170 s); there the star is the whole disc. */
+#define RG_STAR_MAX_LOOKS 64
 inline bool star_needs_rays(Bvh bvh, float3 o, float3 n, float R) {
   int stack[RG_BVH_STACK];
-  int sp = 0;
+  int sp = 0, looked = 0;
   stack[sp++] = 0;
   const float R2 = R * R;
   while (sp > 0) {
@@ -48,6 +53,7 @@ inline bool star_needs_rays(Bvh bvh, float3 o, float3 n, float R) {
     if (dot(dd, dd) > R2) continue;
     if (nd->count > 0) {
       for (int i = 0; i < nd->count; ++i) {
+        if (++looked > RG_STAR_MAX_LOOKS) return false;
         __global const RgTriangle* t = bvh.tris + nd->offset + i;
         float3 v0 = vload3(0, t->v0), v1 = vload3(0, t->v1), v2 = vload3(0, t->v2);
         float h0 = dot(v0 - o, n), h1 = dot(v1 - o, n), h2 = dot(v2 - o, n);

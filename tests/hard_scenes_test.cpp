@@ -3,6 +3,8 @@
 // bound stated per scene, or, for the sealed room behind a 1 mm wall, to exact black.
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+
 #include <cstdio>
 #include <ostream>
 
@@ -10,6 +12,7 @@
 #include "metrics.h"
 #include "reference.h"
 #include "render.h"
+#include "scene_generator.h"
 #include "test_scenes.h"
 
 namespace rg {
@@ -108,6 +111,31 @@ TEST(HardScene, FlippedWallMatchesReference) {
   const std::string dir = test::source_path("scenes/hard/flipped-wall");
   const RenderResult r = test::render_checked(load_scene(dir), RenderOptions());
   EXPECT_LT(relmse(r.total, read_image(dir + "/reference/total.exr")), 0.003);
+}
+
+// A million-triangle mesh (the Cornell box with a 1M-triangle sphere) renders in bounded
+// memory, and to the image of the same room with a 10k-triangle sphere (at 64x64 the two
+// spheres differ by less than a pixel; measured relMSE 6.2e-5 between them, photon noise
+// mostly, and peak RSS 1316 MiB). ctest runs each test in a process of its own, so the
+// peak resident set is this test's.
+TEST(HardScene, MillionTriangleMeshRendersInBoundedMemory) {
+  RenderOptions o;
+  o.width = o.height = 64;
+  o.photons.global_photons = 250000;
+  auto render = [&](unsigned tris) { return test::render_checked(tessellated_room(tris), o); };
+  const Image coarse = render(10000).total;
+  const RenderResult fine = render(1000000);
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  const double peak_mib = static_cast<double>(ru.ru_maxrss) / 1024.0;  // KiB on Linux
+  const double e = relmse(fine.total, coarse);
+  std::printf("1M-triangle room: relMSE %.3g against the 10k one, peak RSS %.0f MiB\n", e,
+              peak_mib);
+  for (const StageTime& st : fine.stages)
+    std::printf("  %-32s %8.3f s host %8.3f s device\n", st.name.c_str(), st.host_seconds,
+                st.device_seconds);
+  EXPECT_LT(e, 2e-4);
+  EXPECT_LT(peak_mib, 2048.0);  // about 1.5x the measured peak
 }
 
 }  // namespace
