@@ -1,4 +1,4 @@
-/* Closest-hit and any-hit traversal of the flattened SAH BVH (host/bvh.h). Triangles
+/* Closest-hit and any-hit traversal of the flattened SAH BVH (host/scene/bvh.h). Triangles
  * are stored in BVH order; a hit reports the BVH-order index. */
 #ifndef RASTERGI_BVH_TRAVERSE_H
 #define RASTERGI_BVH_TRAVERSE_H

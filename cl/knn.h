@@ -1,4 +1,4 @@
-/* k-nearest-neighbour search in the pointerless kd-tree (host/kd_tree.h): a bounded
+/* k-nearest-neighbour search in the pointerless kd-tree (host/scene/kd_tree.h): a bounded
  * max-heap in private memory, a maximum radius, a normal test that rejects photons on
  * surfaces facing another way, so corners and the far side of a thin wall do not leak,
  * and the query's visibility star (cl/visibility_star.h), so a surface running on past

@@ -63,7 +63,7 @@ inline float surface_area_in_ball(__global const RgBvhNode* nodes, __global cons
           if (a > 0.0f && ++counted > RG_AREA_MAX_TRIS) return -1.0f;
           area += a;
         }
-      } else if (sp < RG_AREA_STACK) { /* depth <= 60 (host/bvh.h): never full */
+      } else if (sp < RG_AREA_STACK) { /* depth <= 60 (host/scene/bvh.h): never full */
         stack[sp++] = nd->offset;
         node = node + 1;
         continue;

@@ -6,7 +6,7 @@ file(GLOB RG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.c
 list(APPEND RG_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_scenes.cpp)
 add_executable(rastergi_tests ${RG_TEST_SOURCES} test_main.cpp)
 target_compile_options(rastergi_tests PRIVATE ${RG_WARNINGS})
-target_link_libraries(rastergi_tests PRIVATE rastergi_core GTest::gtest GTest::gmock)
+target_link_libraries(rastergi_tests PRIVATE rg_bench GTest::gtest GTest::gmock)
 target_compile_definitions(rastergi_tests PRIVATE
   RASTERGI_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RASTERGI_BIN="$<TARGET_FILE:rastergi>")
 add_dependencies(rastergi_tests rastergi)
@@ -30,3 +30,14 @@ gtest_discover_tests(rastergi_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${RG_SLOW
   PROPERTIES ENVIRONMENT "RASTERGI_VALIDATION=1" RUN_SERIAL TRUE TIMEOUT 600)
 gtest_discover_tests(rastergi_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${RG_SLOW_FILTER}"
   PROPERTIES ENVIRONMENT "RASTERGI_VALIDATION=1" RUN_SERIAL TRUE TIMEOUT 600 LABELS slow)
+
+# The layering rule (tests/check_layers.cmake) over the real tree, and over a two-layer
+# fixture with one include across the rule, which it must refuse.
+add_test(NAME Layers.IncludeOnlyWhatTheyLink
+  COMMAND ${CMAKE_COMMAND} -DLAYERS=${CMAKE_BINARY_DIR}/layers.txt -DROOT=${CMAKE_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
+add_test(NAME Layers.CheckRefusesAnIncludeOfALayerNotLinked
+  COMMAND ${CMAKE_COMMAND} -DLAYERS=${CMAKE_CURRENT_SOURCE_DIR}/layers_fixture/layers.txt
+          -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layers_fixture -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
+set_tests_properties(Layers.CheckRefusesAnIncludeOfALayerNotLinked PROPERTIES
+  PASS_REGULAR_EXPRESSION "lower/low.h \\(low\\): #include \"upper/up.h\" is in upper, which low does not link")

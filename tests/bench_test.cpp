@@ -16,12 +16,12 @@
 #include <set>
 #include <sstream>
 
-#include "bench.h"
-#include "pareto.h"
-#include "scaling.h"
-#include "scene_generator.h"
-#include "svg_plot.h"
-#include "trace.h"
+#include "bench/harness/bench.h"
+#include "bench/harness/pareto.h"
+#include "bench/harness/scaling.h"
+#include "bench/harness/svg_plot.h"
+#include "host/base/trace.h"
+#include "host/scene/scene_generator.h"
 
 namespace {
 

@@ -9,10 +9,10 @@
 #include <cmath>
 #include <random>
 
-#include "cl_context.h"
-#include "cl_scene.h"
-#include "scene.h"
-#include "test_scenes.h"
+#include "host/opencl/cl_context.h"
+#include "host/opencl/cl_scene.h"
+#include "host/scene/scene.h"
+#include "tests/test_scenes.h"
 
 namespace rg {
 namespace {

@@ -1,6 +1,6 @@
 // The final gather's directions: unit, near-uniform (they integrate the cosine over a
 // hemisphere, whichever hemisphere, to pi within the set's error), seeded.
-#include "gather_directions.h"
+#include "host/stages/gather/gather_directions.h"
 
 #include <gtest/gtest.h>
 

@@ -8,12 +8,12 @@
 #include <cstdio>
 #include <ostream>
 
-#include "image.h"
-#include "metrics.h"
-#include "reference.h"
-#include "render.h"
-#include "scene_generator.h"
-#include "test_scenes.h"
+#include "host/base/image.h"
+#include "host/base/metrics.h"
+#include "host/reference/path_tracer.h"
+#include "host/render/render.h"
+#include "host/scene/scene_generator.h"
+#include "tests/test_scenes.h"
 
 namespace rg {
 namespace {

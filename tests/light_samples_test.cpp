@@ -5,9 +5,9 @@
 #include <cstring>
 #include <glm/glm.hpp>
 
-#include "cl_scene.h"
-#include "light_samples.h"
-#include "test_scenes.h"
+#include "host/opencl/cl_scene.h"
+#include "host/stages/direct/light_samples.h"
+#include "tests/test_scenes.h"
 
 namespace rg {
 namespace {

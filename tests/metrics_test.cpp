@@ -4,9 +4,9 @@
 #include <cmath>
 #include <filesystem>
 
-#include "error.h"
-#include "image.h"
-#include "metrics.h"
+#include "host/base/error.h"
+#include "host/base/image.h"
+#include "host/base/metrics.h"
 
 namespace rg {
 namespace {

@@ -6,11 +6,11 @@
 
 #include <glm/glm.hpp>
 
-#include "cl_context.h"
-#include "cl_scene.h"
-#include "image.h"
-#include "photon_stage.h"
-#include "test_scenes.h"
+#include "host/base/image.h"
+#include "host/opencl/cl_context.h"
+#include "host/opencl/cl_scene.h"
+#include "host/stages/photons/photon_stage.h"
+#include "tests/test_scenes.h"
 
 namespace rg {
 namespace {

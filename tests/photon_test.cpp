@@ -9,14 +9,14 @@
 #include <random>
 #include <thread>
 
-#include "bvh.h"
-#include "cl_context.h"
-#include "cl_scene.h"
-#include "irradiance_lattice.h"
-#include "kd_tree.h"
-#include "photon_density.h"
-#include "photon_map.h"
-#include "test_scenes.h"
+#include "host/opencl/cl_context.h"
+#include "host/opencl/cl_scene.h"
+#include "host/scene/bvh.h"
+#include "host/scene/kd_tree.h"
+#include "host/stages/photons/irradiance_lattice.h"
+#include "host/stages/photons/photon_density.h"
+#include "host/stages/photons/photon_map.h"
+#include "tests/test_scenes.h"
 
 namespace rg {
 namespace {

@@ -6,12 +6,12 @@
 #include <cmath>
 
 #include "cl/photon_types.h"
-#include "cl_context.h"
-#include "embedded_files.h"
-#include "image.h"
-#include "metrics.h"
-#include "reference.h"
-#include "test_scenes.h"
+#include "host/base/embedded_files.h"
+#include "host/base/image.h"
+#include "host/base/metrics.h"
+#include "host/opencl/cl_context.h"
+#include "host/reference/path_tracer.h"
+#include "tests/test_scenes.h"
 
 namespace rg {
 namespace {

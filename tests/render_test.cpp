@@ -9,18 +9,18 @@
 #include <glm/glm.hpp>
 #include <sstream>
 
-#include "cl_context.h"
-#include "cl_scene.h"
-#include "image.h"
-#include "irradiance_lattice.h"
-#include "kd_tree.h"
-#include "metrics.h"
-#include "photon_density.h"
-#include "photon_map.h"
-#include "reference.h"
-#include "render.h"
-#include "test_scenes.h"
-#include "vk_context.h"
+#include "host/base/image.h"
+#include "host/base/metrics.h"
+#include "host/opencl/cl_context.h"
+#include "host/opencl/cl_scene.h"
+#include "host/reference/path_tracer.h"
+#include "host/render/render.h"
+#include "host/scene/kd_tree.h"
+#include "host/stages/photons/irradiance_lattice.h"
+#include "host/stages/photons/photon_density.h"
+#include "host/stages/photons/photon_map.h"
+#include "tests/test_scenes.h"
+#include "vk/context.h"
 
 namespace rg {
 namespace {
@@ -418,9 +418,9 @@ TEST(Render, PeelAndListsAgree) {
     RenderOptions o = few_photons();
     o.light_samples = 4;
     o.directions = 64;
-    o.gather_method = vk::GatherMethod::lists;
+    o.gather_method = GatherMethod::lists;
     const Image a = render_checked(s, o).terms[RG_TERM_INDIRECT];
-    o.gather_method = vk::GatherMethod::peel;
+    o.gather_method = GatherMethod::peel;
     const Image b = render_checked(s, o).terms[RG_TERM_INDIRECT];
     const double e = relmse(a, b);
     std::printf("%s: peel vs lists relMSE %.3g\n", s.name.c_str(), e);

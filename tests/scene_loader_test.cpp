@@ -5,9 +5,9 @@
 
 #include <string>
 
-#include "error.h"
-#include "scene.h"
-#include "test_scenes.h"
+#include "host/base/error.h"
+#include "host/scene/scene.h"
+#include "tests/test_scenes.h"
 
 namespace rg {
 namespace {

@@ -1,5 +1,5 @@
 // In-memory test scenes.
-#include "test_scenes.h"
+#include "tests/test_scenes.h"
 
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 #include <array>
 #include <sstream>
 
-#include "cl_context.h"
-#include "render.h"
-#include "vk_context.h"
+#include "host/opencl/cl_context.h"
+#include "host/render/render.h"
+#include "vk/context.h"
 
 namespace rg::test {
 MemoryFiles furnace_scene(const std::string& inner, int res, int spp) {

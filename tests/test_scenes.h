@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "error.h"
-#include "scene.h"
+#include "host/base/error.h"
+#include "host/scene/scene.h"
 
 namespace rg {
 // Declared only: the fuzz target includes this header without the Vulkan layer.

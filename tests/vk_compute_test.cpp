@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "error.h"
-#include "vk_buffer.h"
-#include "vk_compute.h"
-#include "vk_context.h"
+#include "host/base/error.h"
+#include "vk/buffer.h"
+#include "vk/compute.h"
+#include "vk/context.h"
 
 namespace rg::vk {
 namespace {

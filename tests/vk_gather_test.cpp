@@ -1,4 +1,4 @@
-// The rasterized final gather (vk/final_gather.h) against what it must compute: the
+// The rasterized final gather (host/stages/gather/final_gather.h) against what it must compute: the
 // analytic furnace (a closed box of uniform radiance gives a E0 at every point, up to
 // the direction set's quadrature), brute-force CPU ray casting per (point, direction)
 // on the Cornell box, depth peeling against fragment lists on both Cornell scenes, and
@@ -18,12 +18,12 @@
 #include <string>
 #include <vector>
 
-#include "final_gather.h"
-#include "gbuffer_pass.h"
-#include "irradiance_lattice.h"
-#include "scene.h"
-#include "test_scenes.h"
-#include "vk_context.h"
+#include "host/scene/scene.h"
+#include "host/stages/gather/final_gather.h"
+#include "host/stages/photons/irradiance_lattice.h"
+#include "host/stages/primary/gbuffer_pass.h"
+#include "tests/test_scenes.h"
+#include "vk/context.h"
 
 namespace rg::vk {
 namespace {
@@ -63,8 +63,8 @@ std::vector<GatherDirection> fibonacci_directions(uint32_t n) {
   return out;
 }
 
-// A lattice with the layout of precompute_irradiance (host/irradiance_lattice.cpp) and
-// E = field(sample position) on every triangle with diffuse[t].
+// A lattice with the layout of precompute_irradiance (host/stages/photons/irradiance_lattice.cpp)
+// and E = field(sample position) on every triangle with diffuse[t].
 IrradianceLattice synthetic_lattice(const std::vector<RgTriangle>& tris,
                                     const std::vector<bool>& diffuse, float spacing,
                                     const std::function<D3(D3)>& field) {

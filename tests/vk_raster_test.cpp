@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
-#include "direct_light.h"
-#include "gbuffer_pass.h"
-#include "scene.h"
-#include "test_scenes.h"
-#include "vk_context.h"
+#include "host/scene/scene.h"
+#include "host/stages/direct/direct_light.h"
+#include "host/stages/primary/gbuffer_pass.h"
+#include "tests/test_scenes.h"
+#include "vk/context.h"
 
 namespace rg::vk {
 namespace {

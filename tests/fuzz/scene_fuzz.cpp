@@ -19,10 +19,10 @@
 #include <string_view>
 #include <vector>
 
-#include "embedded_files.h"
-#include "error.h"
-#include "scene.h"
-#include "test_scenes.h"
+#include "host/base/embedded_files.h"
+#include "host/base/error.h"
+#include "host/scene/scene.h"
+#include "tests/test_scenes.h"
 
 namespace rg {
 // The loader's translation unit also holds load_default_scene(), which reads the files

@@ -173,7 +173,7 @@ uint pick(float own, uint own_t, float fb, uint fb_t, out float lambda) {
   return (use_own ? own_t : fb_t) & ~kFlags;
 }
 
-// IrradianceLattice::at (host/irradiance_lattice.cpp), the same steps in float.
+// IrradianceLattice::at (host/stages/photons/irradiance_lattice.cpp), the same steps in float.
 vec3 lattice_sample(uint first, uint n, uint i, uint j) {
   uint k = first + i * (n + 1u) - (i * (i - 1u)) / 2u + j;
   return vec3(lattice[3u * k], lattice[3u * k + 1u], lattice[3u * k + 2u]);

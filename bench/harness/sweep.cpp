@@ -1,0 +1,287 @@
+// The sweep of sweep.h: settings grid, path-tracer snapshots, scores and outputs.
+#include "bench/harness/sweep.h"
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "bench/harness/svg_plot.h"
+#include "host/base/error.h"
+#include "host/base/image.h"
+#include "host/reference/path_tracer.h"
+
+namespace rg {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Reference {
+  Image total;
+  std::array<Image, 4> terms;
+};
+
+Reference load_reference(const std::string& dir) {
+  Reference r;
+  r.total = read_image(dir + "/total.exr");
+  for (int t = 0; t < 4; ++t) r.terms[t] = read_image(dir + "/" + kTermNames[t] + ".exr");
+  return r;
+}
+
+SweepPoint score(const std::string& method, const std::string& label, double seconds,
+                 const Image& total, const std::array<Image, 4>& terms, const Reference& ref) {
+  SweepPoint p;
+  p.method = method;
+  p.label = label;
+  p.seconds = seconds;
+  p.total = compare_images(total, ref.total);
+  for (int t = 0; t < 4; ++t) p.terms[t] = compare_images(terms[t], ref.terms[t]);
+  return p;
+}
+
+std::string safe(const std::string& label) {
+  std::string s;
+  for (char c : label) s += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  return s;
+}
+
+std::vector<CostError> front_of(const SweepResult& r, const std::string& method) {
+  std::vector<CostError> pts;
+  for (const SweepPoint& p : r.points)
+    if (p.method == method) pts.push_back({p.seconds, p.total.relmse});
+  std::vector<CostError> front;
+  for (std::size_t i : pareto_front(pts)) front.push_back(pts[i]);
+  return front;
+}
+
+}  // namespace
+
+std::vector<SweepConfig> sweep_grid(const std::string& grid, const RenderOptions& base) {
+  std::vector<SweepConfig> g;
+  auto scaled = [](unsigned v, double f) {
+    return static_cast<unsigned>(std::max(1.0, std::round(v * f)));
+  };
+  if (grid == "quick") {
+    for (int d : {16, 8}) {
+      const double f = 1.0 / d;
+      RenderOptions o = base;
+      o.photons.global_photons = scaled(base.photons.global_photons, f);
+      o.photons.caustic_photons = scaled(base.photons.caustic_photons, f);
+      o.light_samples = scaled(base.light_samples, f);
+      o.directions = scaled(base.directions, f);
+      o.gather_res = 64;
+      g.push_back({"quick 1/" + std::to_string(d), o});
+    }
+    return g;
+  }
+  if (grid != "full") throw Error("--grid must be full or quick, not '" + grid + "'");
+  // Everything at once: photons, S and D by 2 per step (about twice the time).
+  for (int level = -3; level <= 1; ++level) {
+    const double f = std::ldexp(1.0, level);
+    RenderOptions o = base;
+    o.photons.global_photons = scaled(base.photons.global_photons, f);
+    o.photons.caustic_photons = scaled(base.photons.caustic_photons, f);
+    o.light_samples = scaled(base.light_samples, f);
+    o.directions = scaled(base.directions, f);
+    if (level <= -2) o.gather_res = std::max(64u, base.gather_res / 2);
+    const std::string step = level < 0 ? "/" + std::to_string(1 << -level) : " x2";
+    g.push_back({level == 0 ? "defaults" : "all" + step, o});
+  }
+  // One knob at a time around the defaults.
+  auto add = [&](const std::string& label, auto&& change) {
+    RenderOptions o = base;
+    change(o);
+    g.push_back({label, o});
+  };
+  for (double f : {0.25, 4.0}) {
+    const std::string x = f < 1 ? "/4" : "x4";
+    add("photons" + x, [&](RenderOptions& o) {
+      o.photons.global_photons = scaled(base.photons.global_photons, f);
+    });
+    add("caustic photons" + x, [&](RenderOptions& o) {
+      o.photons.caustic_photons = scaled(base.photons.caustic_photons, f);
+    });
+    add("S" + x, [&](RenderOptions& o) { o.light_samples = scaled(base.light_samples, f); });
+    add("D" + x, [&](RenderOptions& o) { o.directions = scaled(base.directions, f); });
+  }
+  add("R/2", [&](RenderOptions& o) { o.gather_res = base.gather_res / 2; });
+  add("R x2", [&](RenderOptions& o) { o.gather_res = base.gather_res * 2; });
+  add("no AA", [&](RenderOptions& o) { o.aa.extra = 0; });
+  add("AA x4", [&](RenderOptions& o) { o.aa.extra = base.aa.extra * 4; });
+  add("spp 4", [&](RenderOptions& o) { o.spp = 4; });
+  return g;
+}
+
+std::string reference_dir(const Scene& scene) {
+  if (scene.source.rfind("<embedded>", 0) == 0)
+    throw Error(
+        "the sweep needs a scene with a stored reference; the embedded Cornell box has "
+        "none in the binary: pass scenes/cornell-box");
+  return (fs::path(scene.source).parent_path() / "reference").string();
+}
+
+SweepResult run_sweep(vk::Context& vk, const ClContext& cl, const Scene& scene,
+                      const RenderOptions& base, const SweepSettings& st) {
+  const std::string ref_dir = reference_dir(scene);
+  if (!fs::exists(ref_dir + "/total.exr"))
+    throw Error(scene.source + ": no stored reference at " + ref_dir +
+                "/total.exr (make one with rastergi reference)");
+  const Reference ref = load_reference(ref_dir);
+  SweepResult r;
+  r.scene = scene.name;
+  {
+    std::ifstream f(ref_dir + "/reference.json");
+    if (f) {
+      try {
+        r.reference_noise = nlohmann::json::parse(f).at("noise").at("mean_relmse_total");
+      } catch (const std::exception& e) {
+        throw Error(ref_dir + "/reference.json: " + e.what());
+      }
+    }
+  }
+  std::error_code ec;
+  fs::create_directories(fs::path(st.out) / "images", ec);
+  if (ec) throw Error(st.out + ": cannot create output folder: " + ec.message());
+  auto keep = [&](SweepPoint& p, const Image& total) {
+    p.image = "images/" + safe(p.method + " " + p.label) + ".exr";
+    write_exr((fs::path(st.out) / p.image).string(), total,
+              {{"scene", scene.name}, {"method", p.method}, {"settings", p.label}});
+  };
+
+  const std::vector<SweepConfig> grid = sweep_grid(st.grid, base);
+  if (ref.total.width != (base.width ? base.width : scene.settings.width) ||
+      ref.total.height != (base.height ? base.height : scene.settings.height))
+    throw Error("the stored reference is " + std::to_string(ref.total.width) + "x" +
+                std::to_string(ref.total.height) + "; the sweep renders at that size only");
+  if (st.progress) std::fprintf(stderr, "rastergi sweep: warm-up render\n");
+  {
+    RenderOptions o = grid.front().options;
+    o.progress = false;
+    render(vk, cl, scene, o);
+  }
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    RenderOptions o = grid[i].options;
+    o.progress = false;
+    const RenderResult rr = render(vk, cl, scene, o);
+    SweepPoint p = score("rastergi", grid[i].label, rr.seconds, rr.total, rr.terms, ref);
+    keep(p, rr.total);
+    if (st.progress)
+      std::fprintf(stderr, "rastergi sweep: %zu/%zu %-20s %7.2f s  relMSE %.3g\n", i + 1,
+                   grid.size(), grid[i].label.c_str(), p.seconds, p.total.relmse);
+    r.points.push_back(std::move(p));
+  }
+
+  ReferenceOptions ro;
+  ro.seed = st.pt_seed;
+  ro.spp = st.pt_max_spp;
+  ro.max_depth = scene.settings.max_depth;
+  ro.progress = false;
+  std::atomic<bool> stop{false};
+  ro.cancel = &stop;
+  for (unsigned s = st.pt_min_spp; s <= st.pt_max_spp; s *= 2) ro.checkpoints.push_back(s);
+  ro.on_checkpoint = [&](unsigned spp, double seconds, const std::array<Image, 4>& terms,
+                         const Image& total) {
+    SweepPoint p = score("path tracer", std::to_string(spp) + " spp", seconds, total, terms, ref);
+    keep(p, total);
+    if (st.progress)
+      std::fprintf(stderr, "rastergi sweep: path tracer %5u spp %7.2f s  relMSE %.3g\n", spp,
+                   seconds, p.total.relmse);
+    if (p.total.relmse < st.stop_below) stop = true;
+    r.points.push_back(std::move(p));
+  };
+  render_reference(cl, scene, ro);
+  return r;
+}
+
+std::string sweep_csv(const SweepResult& r) {
+  std::ostringstream s;
+  s.precision(6);
+  s << "scene,method,settings,seconds,relmse_total,rmse_total";
+  for (const char* t : kTermNames) s << ",relmse_" << t << ",rmse_" << t;
+  s << ",pareto,image\n";
+  std::vector<CostError> pts;
+  for (const SweepPoint& p : r.points) pts.push_back({p.seconds, p.total.relmse});
+  std::vector<bool> on_front(r.points.size(), false);
+  {
+    std::vector<CostError> mine;
+    std::vector<std::size_t> idx;
+    for (std::size_t i = 0; i < r.points.size(); ++i)
+      if (r.points[i].method == "rastergi") {
+        mine.push_back(pts[i]);
+        idx.push_back(i);
+      }
+    for (std::size_t k : pareto_front(mine)) on_front[idx[k]] = true;
+  }
+  for (std::size_t i = 0; i < r.points.size(); ++i) {
+    const SweepPoint& p = r.points[i];
+    s << r.scene << ',' << p.method << ",\"" << p.label << "\"," << p.seconds << ','
+      << p.total.relmse << ',' << p.total.rmse;
+    for (const ErrorStats& e : p.terms) s << ',' << e.relmse << ',' << e.rmse;
+    s << ',' << (on_front[i] ? 1 : 0) << ',' << p.image << '\n';
+  }
+  return s.str();
+}
+
+std::string sweep_svg(const SweepResult& r, const std::vector<double>& levels) {
+  std::vector<PlotSeries> series;
+  PlotSeries all{"rastergi, every setting", "#9ab", {}, false, true};
+  for (const SweepPoint& p : r.points)
+    if (p.method == "rastergi") all.points.push_back({p.seconds, p.total.relmse});
+  series.push_back(all);
+  series.push_back({"rastergi, Pareto front", "#1f5fbf", front_of(r, "rastergi"), true, true});
+  PlotSeries pt{"path tracer", "#c0392b", {}, true, true};
+  for (const SweepPoint& p : r.points)
+    if (p.method == "path tracer") pt.points.push_back({p.seconds, p.total.relmse});
+  series.push_back(pt);
+  PlotSettings ps;
+  ps.title = r.scene + ": total relMSE against render time";
+  ps.x_label = "seconds (wall, this machine)";
+  ps.y_label = "relMSE of the total against the stored reference";
+  ps.y_marks = levels;
+  return loglog_svg(series, ps);
+}
+
+std::string sweep_table(const SweepResult& r, const std::vector<double>& levels) {
+  const std::vector<CostError> ours = front_of(r, "rastergi");
+  const std::vector<CostError> pt = front_of(r, "path tracer");
+  std::ostringstream s;
+  char line[160];
+  std::snprintf(line, sizeof line, "%-10s %16s %16s %10s\n", "relMSE", "rastergi s",
+                "path tracer s", "PT / ours");
+  s << line;
+  auto cell = [](const Reach& x) -> std::string {
+    char b[32];
+    if (!x.reached) return "not reached";
+    std::snprintf(b, sizeof b, "%s%.2f", x.at_first ? "<=" : "", x.seconds);
+    return b;
+  };
+  for (double e : levels) {
+    const Reach a = time_to_error(ours, e), b = time_to_error(pt, e);
+    // An upper bound on our time makes the ratio a lower bound, and the reverse.
+    std::string ratio = "-";
+    if (a.reached && b.reached && !(a.at_first && b.at_first)) {
+      char b2[32];
+      std::snprintf(b2, sizeof b2, "%s%.2f",
+                    a.at_first   ? ">="
+                    : b.at_first ? "<="
+                                 : "",
+                    b.seconds / a.seconds);
+      ratio = b2;
+    }
+    std::snprintf(line, sizeof line, "%-10g %16s %16s %10s\n", e, cell(a).c_str(), cell(b).c_str(),
+                  ratio.c_str());
+    s << line;
+  }
+  if (r.reference_noise > 0.0) {
+    std::snprintf(line, sizeof line,
+                  "(the stored reference's own relMSE is %.2g: errors near it are its noise)\n",
+                  r.reference_noise);
+    s << line;
+  }
+  return s.str();
+}
+
+}  // namespace rg

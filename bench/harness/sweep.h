@@ -1,0 +1,68 @@
+// `rastergi bench --sweep`: speed against error. A grid of rastergi's quality settings
+// and one run of the reference path tracer, snapshotted at a ladder of spp, each
+// timed and scored against the scene's stored reference, total and per term.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "bench/harness/pareto.h"
+#include "host/base/metrics.h"
+#include "host/opencl/cl_context.h"
+#include "host/render/render.h"
+#include "host/scene/scene.h"
+#include "vk/context.h"
+
+namespace rg {
+
+struct SweepConfig {
+  std::string label;  // names the knob that differs from the defaults, e.g. "S=256"
+  RenderOptions options;
+};
+
+// "full": a ladder where every knob scales together (each step about twice the cost)
+// and one knob at a time around the defaults; "quick": three cheap settings (tests).
+std::vector<SweepConfig> sweep_grid(const std::string& grid, const RenderOptions& base);
+
+struct SweepPoint {
+  std::string method;  // "rastergi" or "path tracer"
+  std::string label;
+  double seconds = 0.0;  // the render's wall time (warm: after a warm-up render)
+  ErrorStats total;
+  std::array<ErrorStats, 4> terms;  // emitted, direct, caustic, indirect
+  std::string image;                // the total.exr written for it, relative to the output
+};
+
+struct SweepSettings {
+  std::string grid = "full";
+  unsigned pt_max_spp = 4096;  // the path tracer's last snapshot
+  unsigned pt_min_spp = 16;
+  unsigned pt_seed = 7919;  // not the reference's seed: its noise must be independent
+  double stop_below = 0.0;  // the path tracer stops once total relMSE is below this
+  std::string out;          // folder for the images, the CSV and the plot
+  bool progress = false;
+};
+
+struct SweepResult {
+  std::string scene;
+  std::vector<SweepPoint> points;
+  double reference_noise = 0.0;  // the stored reference's own relMSE (its reference.json)
+};
+
+// The folder with the scene's stored reference: reference/ beside its scene.json.
+std::string reference_dir(const Scene& scene);
+
+SweepResult run_sweep(vk::Context& vk, const ClContext& cl, const Scene& scene,
+                      const RenderOptions& base, const SweepSettings& settings);
+
+std::string sweep_csv(const SweepResult& r);
+// Error against time, log-log: every rastergi setting, rastergi's Pareto front, the
+// path tracer.
+std::string sweep_svg(const SweepResult& r, const std::vector<double>& levels);
+// Per error level: the time each method needs (log-log interpolation on its front) and
+// their ratio.
+std::string sweep_table(const SweepResult& r, const std::vector<double>& levels);
+
+}  // namespace rg

@@ -1,0 +1,73 @@
+// `rastergi render`: the whole estimator of DESIGN.md on one scene. G-buffer and
+// direct light in Vulkan, photon maps, gather points and caustics in OpenCL, then the
+// composite: emitted + direct + caustic + indirect, each term its own image. The
+// indirect term is the final gather by rasterization (Vulkan) over the irradiance
+// precomputed on the model (OpenCL); the caustic estimate runs on its own thread
+// meanwhile.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "host/base/image.h"
+#include "host/base/output.h"
+#include "host/opencl/cl_context.h"
+#include "host/scene/scene.h"
+#include "host/stages/gather/final_gather.h"
+#include "host/stages/photons/photon_map.h"
+#include "host/stages/primary/gather_points.h"
+#include "host/stages/primary/selective_aa.h"
+#include "vk/context.h"
+
+namespace rg {
+
+struct RenderOptions {
+  int width = 0, height = 0;    // 0: the scene's
+  unsigned spp = 1;             // G-buffer passes (sub-pixel positions) per pixel
+  unsigned light_samples = 64;  // relMSE of direct ~1e-4 on both Cornell scenes (note)
+  unsigned shadow_res = 512;    // per cube face
+  PhotonSettings photons;       // global and caustic photon counts, seed
+  unsigned k_caustic = 64;
+  unsigned k_irradiance = 100;      // neighbours per irradiance sample on the model
+  float irradiance_spacing = 0.0f;  // 0: from the photon count
+  float photons_per_sample = 4.0f;  // the default spacing's photons per lattice sample
+  unsigned directions = 256;        // final gather directions D
+  unsigned gather_res = 256;        // final gather resolution R
+  GatherMethod gather_method = GatherMethod::lists;
+  GatherSettings gather;
+  AaSettings aa;
+  unsigned seed = 1;
+  bool serial = false;  // caustics after the Vulkan passes instead of beside them
+  bool progress = false;
+};
+
+struct StageTime {
+  std::string name;
+  double host_seconds = 0.0;    // wall time on the host clock
+  double device_seconds = 0.0;  // the devices' own time (OpenCL events, Vulkan timestamps)
+};
+
+struct RenderResult {
+  TermImages terms;  // emitted, direct, caustic, indirect
+  Image total;
+  std::vector<StageTime> stages;
+  std::size_t gather_points = 0, light_samples = 0, aa_pixels = 0;
+  std::vector<std::uint8_t> aa_mask;  // the pixels selective AA gave extra samples
+  double overlap_seconds = 0.0;       // wall time from the caustics' start to both finishing
+  std::size_t global_photons = 0, caustic_photons = 0, irradiance_samples = 0;
+  std::uint32_t gather_layers = 0;
+  std::uint64_t gather_peak_bytes = 0;
+  std::vector<RgGatherPoint> points;  // the gather points, for tests
+  double seconds = 0.0;               // wall time of the whole render
+};
+
+RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
+                    const RenderOptions& options);
+
+// Writes total.{exr,png}, one EXR per term and render.json with the settings, counts
+// and stage times.
+void write_render(const std::string& dir, const Scene& scene, const RenderResult& r,
+                  const RenderOptions& options, const std::string& command, float exposure);
+
+}  // namespace rg

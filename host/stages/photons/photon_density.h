@@ -1,0 +1,70 @@
+// Density estimates from a photon map at arbitrary points (cl/photon_density.cl):
+// the irradiance of the global map and the caustic estimate use the same kernel, the
+// former with a box filter, the latter with a cone filter.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "cl/photon_types.h"
+#include "host/opencl/cl_context.h"
+
+namespace rg {
+
+struct SceneArrays;
+struct Scene;
+
+// The geometry density estimates consult, built once per scene on the host and shared
+// by every map (each uploads what it needs to its context). Both BVHs are in BVH order.
+struct DensityGeometry {
+  // The diffuse triangles photons are stored on: the box filter divides by their area
+  // inside the search ball (and the visibility star) instead of pi r^2.
+  std::vector<RgTriangle> surface_tris;
+  std::vector<RgBvhNode> surface_nodes;
+  // Every triangle: what stops the visibility star's rays (cl/visibility_star.h).
+  std::vector<RgTriangle> occluder_tris;
+  std::vector<RgBvhNode> occluder_nodes;
+  float ray_epsilon = 0.0f;
+};
+
+// The diffuse triangles' BVH is built here, with a reversed copy of each triangle whose
+// back is lit (`back_lit` per scene triangle, or empty), so that estimates on its back
+// face find their area too; the occluders are the scene's own BVH.
+DensityGeometry density_geometry(const Scene& scene, const SceneArrays& arrays,
+                                 const std::vector<std::uint8_t>& back_lit = {});
+
+struct DensitySettings {
+  unsigned k = 100;         // neighbours
+  float max_radius = 0.0f;  // search radius cap, in scene units (required)
+  bool cone = false;        // cone filter (caustics) instead of box
+  float cone_k = 1.1f;      // Jensen's cone constant
+  // Box filter only: more than k widens the k-NN radius to one expected to hold this
+  // many photons and sums them all (less noise, more blur); k or less: plain k-NN.
+  unsigned range_count = 0;
+};
+
+struct DensityResult {
+  std::vector<float> irradiance;  // RGB per query
+  std::vector<int> found;         // neighbours used per query
+  double kernel_seconds = 0.0;    // device time (OpenCL profiling)
+};
+
+class PhotonDensity {
+ public:
+  // Uploads the map (kd-tree order) once; estimates then run against it. Without
+  // geometry every photon in the ball counts and the box filter divides by pi r^2.
+  PhotonDensity(const ClContext& cl, const std::vector<RgPhoton>& photons,
+                const DensityGeometry* geometry = nullptr);
+  DensityResult estimate(const std::vector<RgQuery>& queries, const DensitySettings& s) const;
+  // The neighbour sets (tree indices, unordered, -1 padded to k) for tests.
+  std::vector<int> neighbours(const std::vector<RgQuery>& queries, const DensitySettings& s) const;
+
+ private:
+  const ClContext& cl_;
+  std::size_t count_, surface_count_ = 0, occluder_count_ = 0;
+  float ray_epsilon_ = 0.0f;
+  ClMem photons_, surface_tris_, surface_nodes_, occluder_tris_, occluder_nodes_;
+  ClProgram program_;
+};
+
+}  // namespace rg

@@ -1,0 +1,120 @@
+// The two gather-point launches and the per-pixel emitted image.
+#include "host/stages/primary/gather_points.h"
+
+#include <cmath>
+#include <random>
+
+#include "host/base/error.h"
+
+namespace rg {
+
+std::vector<float> pixel_jitter(unsigned spp, unsigned seed) {
+  // R2 (Roberts 2018): the plastic number's powers give the best-spread 2D Kronecker
+  // sequence for any count.
+  const double a1 = 0.7548776662466927, a2 = 0.5698402909980532;
+  std::mt19937_64 rng(0x5851f42d4c957f2dull ^ seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const double s1 = spp == 1 ? 0.5 : u01(rng), s2 = spp == 1 ? 0.5 : u01(rng);
+  std::vector<float> j(2 * static_cast<std::size_t>(spp));
+  for (unsigned i = 0; i < spp; ++i) {
+    double x = s1 + a1 * i, y = s2 + a2 * i;
+    j[2 * i] = static_cast<float>(x - std::floor(x));
+    j[2 * i + 1] = static_cast<float>(y - std::floor(y));
+  }
+  return j;
+}
+
+namespace {
+
+RgGatherParams gather_params(const ClScene& cs, std::size_t n, int width, int height,
+                             const GatherSettings& gs) {
+  if (gs.max_depth >= 32) throw Error("specular chain depth must be below 32");
+  if (n > 0xffffffffu) throw Error("too many camera samples (over 2^32)");
+  RgGatherParams p{};
+  p.width = static_cast<rg_u32>(width);
+  p.height = static_cast<rg_u32>(height);
+  p.num_samples = static_cast<rg_u32>(n);
+  p.max_depth = gs.max_depth;
+  p.min_weight = gs.min_weight;
+  p.ray_epsilon = cs.arrays.ray_epsilon;
+  return p;
+}
+
+}  // namespace
+
+std::vector<RgPrimaryHit> primary_hits(const ClContext& cl, const ClScene& cs, const Scene& scene,
+                                       const std::vector<RgCameraSample>& samples, int width,
+                                       int height, double* seconds) {
+  std::vector<RgPrimaryHit> hits(samples.size());
+  if (samples.empty()) return hits;
+  const RgCamera cam = make_camera(scene.camera, width, height);
+  const RgGatherParams p = gather_params(cs, samples.size(), width, height, GatherSettings());
+  ClProgram prog = cl.build("gather_points.cl");
+  ClKernel k = make_kernel(prog, "primary_hits");
+  ClMem cam_buf = cl.buffer(sizeof cam, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &cam);
+  ClMem prm = cl.buffer(sizeof p, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &p);
+  ClMem smp = cl.upload(samples);
+  ClMem out = cl.buffer(hits.size() * sizeof(RgPrimaryHit), CL_MEM_WRITE_ONLY);
+  set_args(k, cs.tris, cs.nodes, cs.prim_index, cam_buf, prm, smp, out);
+  const double t = cl.run(k, samples.size());
+  if (seconds) *seconds = t;
+  cl.read(out, hits.data(), hits.size() * sizeof(RgPrimaryHit));
+  return hits;
+}
+
+GatherSet make_gather_points(const ClContext& cl, const ClScene& cs, const Scene& scene,
+                             const std::vector<RgPrimaryHit>& texels,
+                             const std::vector<RgCameraSample>& samples, int width, int height,
+                             const GatherSettings& gs) {
+  if (texels.size() != samples.size())
+    throw Error("internal error: gather points need one texel per camera sample");
+  GatherSet out;
+  out.emitted = Image(width, height);
+  if (samples.empty()) return out;
+  const RgCamera cam = make_camera(scene.camera, width, height);
+  const RgGatherParams p = gather_params(cs, samples.size(), width, height, gs);
+  std::vector<int> scene_to_bvh(cs.arrays.bvh.prim_index.size());
+  for (std::size_t i = 0; i < scene_to_bvh.size(); ++i)
+    scene_to_bvh[cs.arrays.bvh.prim_index[i]] = static_cast<int>(i);
+
+  ClProgram prog = cl.build("gather_points.cl");
+  ClMem s2b = cl.upload(scene_to_bvh);
+  ClMem cam_buf = cl.buffer(sizeof cam, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &cam);
+  ClMem prm = cl.buffer(sizeof p, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &p);
+  ClMem tex = cl.upload(texels);
+  ClMem smp = cl.upload(samples);
+  const std::size_t n = texels.size();
+
+  ClKernel kc = make_kernel(prog, "gather_count");
+  ClMem counts = cl.buffer(n * sizeof(rg_u32), CL_MEM_WRITE_ONLY);
+  set_args(kc, cs.tris, cs.nodes, cs.prim_index, s2b, cs.tri_material, cs.materials, cam_buf, prm,
+           tex, smp, counts);
+  out.count_seconds = cl.run(kc, n);
+  std::vector<rg_u32> offsets(n);
+  cl.read(counts, offsets.data(), n * sizeof(rg_u32));
+  std::size_t total = 0;
+  for (rg_u32& c : offsets) {
+    const std::size_t k = c;
+    if (total > 0xffffffffu - k) throw Error("too many gather points (over 2^32)");
+    c = static_cast<rg_u32>(total);
+    total += k;
+  }
+  out.points.resize(total);
+  std::vector<float> emitted(4 * n);
+  ClKernel kw = make_kernel(prog, "gather_write");
+  ClMem off = cl.upload(offsets);
+  ClMem pts = cl.buffer(std::max<std::size_t>(total, 1) * sizeof(RgGatherPoint), CL_MEM_WRITE_ONLY);
+  ClMem em = cl.buffer(n * 4 * sizeof(float), CL_MEM_WRITE_ONLY);
+  set_args(kw, cs.tris, cs.nodes, cs.prim_index, s2b, cs.tri_material, cs.materials, cam_buf, prm,
+           tex, smp, off, pts, em);
+  out.write_seconds = cl.run(kw, n);
+  if (total) cl.read(pts, out.points.data(), total * sizeof(RgGatherPoint));
+  cl.read(em, emitted.data(), emitted.size() * sizeof(float));
+  for (std::size_t i = 0; i < n; ++i) {
+    float* px = out.emitted.rgb.data() + 3 * static_cast<std::size_t>(samples[i].pixel);
+    for (int c = 0; c < 3; ++c) px[c] += emitted[4 * i + c];
+  }
+  return out;
+}
+
+}  // namespace rg
