@@ -16,12 +16,25 @@ option(RASTERGI_BENCH "Build the micro-benchmarks" ON)
 option(RASTERGI_SANITIZE "Build every target with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(RASTERGI_FUZZ "Build the libFuzzer target for the scene loaders (clang only)" OFF)
 
-# Before any target, so that every target (core, CLI, tests, bench) is instrumented.
+# Before any target, so that every target (libraries, CLI, tests, bench) is instrumented.
 if(RASTERGI_SANITIZE)
   set(RG_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
       -fno-sanitize-recover=undefined)
   add_compile_options(${RG_SANITIZE_FLAGS})
   add_link_options(${RG_SANITIZE_FLAGS})
+endif()
+
+# The fuzz build instruments every library for libFuzzer's coverage and ASan + UBSan;
+# only the fuzz target links libFuzzer itself (tests/fuzz/CMakeLists.txt).
+if(RASTERGI_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "RASTERGI_FUZZ=ON needs clang (libFuzzer): configure with "
+                        "-DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  set(RG_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined
+      -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=fuzzer-no-link ${RG_FUZZ_FLAGS})
+  add_link_options(${RG_FUZZ_FLAGS})
 endif()
 
 find_package(OpenCL REQUIRED)
@@ -107,8 +120,17 @@ endfunction()
 
 rg_layer(rg_base host/base SOURCES ${RG_EMBED_CPP}
   LIBS OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json Threads::Threads)
-rg_layer(rg_scene host/scene DEPS rg_base
-  LIBS glm::glm tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json)
+# The fuzz build compiles tinyobjloader's implementation into the scene library, so that
+# libFuzzer sees its branches and the sanitizers check it (Debian's is not instrumented).
+if(RASTERGI_FUZZ)
+  rg_layer(rg_scene host/scene DEPS rg_base SOURCES ${CMAKE_SOURCE_DIR}/tests/fuzz/tinyobj_impl.cpp
+    LIBS glm::glm nlohmann_json::nlohmann_json)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/tests/fuzz/tinyobj_impl.cpp PROPERTIES
+    COMPILE_OPTIONS -w)  # third-party code: instrumented, but its warnings are not ours
+else()
+  rg_layer(rg_scene host/scene DEPS rg_base
+    LIBS glm::glm tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json)
+endif()
 rg_layer(rg_opencl host/opencl DEPS rg_base rg_scene LIBS OpenCL::OpenCL)
 rg_layer(rg_vulkan vk DEPS rg_base LIBS Vulkan::Vulkan)
 rg_layer(rg_stages host/stages DEPS rg_base rg_scene rg_opencl rg_vulkan)

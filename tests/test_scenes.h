@@ -1,5 +1,5 @@
-// Scenes made in memory for tests: a SceneFiles backed by a map, and generators for
-// the analytic furnace boxes.
+// Scenes and helpers the tests share: the analytic furnace boxes, a checked render,
+// the repository's paths, and the double-precision CPU oracles.
 #pragma once
 
 #include <array>
@@ -7,29 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "host/base/error.h"
+#include "host/render/render.h"
 #include "host/scene/scene.h"
-
-namespace rg {
-// Declared only: the fuzz target includes this header without the Vulkan layer.
-struct RenderOptions;
-struct RenderResult;
-}  // namespace rg
+#include "tests/memory_files.h"
 
 namespace rg::test {
-
-class MemoryFiles : public SceneFiles {
- public:
-  std::map<std::string, std::string> files;
-  std::string read(const std::string& path) const override {
-    auto it = files.find(path);
-    if (it == files.end()) throw Error(path + ": no such file");
-    return it->second;
-  }
-  std::string join(const std::string& dir, const std::string& name) const override {
-    return dir.empty() ? name : dir + "/" + name;
-  }
-};
 
 // An inward-facing box [-1,1]^3 whose walls have albedo 0.5 and emission 0.5 (radiance
 // 1 everywhere, analytically), optionally with a small octahedron of `inner` material

@@ -19,19 +19,9 @@
 #include <string_view>
 #include <vector>
 
-#include "host/base/embedded_files.h"
 #include "host/base/error.h"
 #include "host/scene/scene.h"
-#include "tests/test_scenes.h"
-
-namespace rg {
-// The loader's translation unit also holds load_default_scene(), which reads the files
-// the main build embeds; the fuzz target embeds none.
-const std::vector<EmbeddedFile>& embedded_files() {
-  static const std::vector<EmbeddedFile> none;
-  return none;
-}
-}  // namespace rg
+#include "tests/memory_files.h"
 
 namespace {
 
