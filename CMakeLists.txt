@@ -71,6 +71,7 @@ endif()
 # Built for Vulkan 1.2: lavapipe validates these clean without maintenance4.
 file(GLOB RG_SHADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/vk/shaders/*.comp
      ${CMAKE_SOURCE_DIR}/vk/shaders/*.vert ${CMAKE_SOURCE_DIR}/vk/shaders/*.frag)
+file(GLOB RG_SHADER_INCLUDES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/vk/shaders/*.glsl)
 set(RG_SPIRV_DIR ${CMAKE_BINARY_DIR}/spirv)
 set(RG_SPIRV "")
 foreach(src IN LISTS RG_SHADERS)
@@ -79,7 +80,7 @@ foreach(src IN LISTS RG_SHADERS)
   add_custom_command(OUTPUT ${spv}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${RG_SPIRV_DIR}
     COMMAND ${GLSLANG_VALIDATOR} --quiet -V --target-env vulkan1.2 -o ${spv} ${src}
-    DEPENDS ${src} COMMENT "glslang ${name}" VERBATIM)
+    DEPENDS ${src} ${RG_SHADER_INCLUDES} COMMENT "glslang ${name}" VERBATIM)
   list(APPEND RG_SPIRV ${spv})
 endforeach()
 

@@ -127,6 +127,10 @@ typedef struct RgLightSample {
   float power[4];
 } RgLightSample;
 
+/* An irradiance lattice index meaning "none" (a triangle's back face without one;
+ * host/stages/photons/irradiance_lattice.h), as the final gather's shader reads it. */
+#define RG_NO_LATTICE 0xffffffffu
+
 /* A G-buffer texel: the first surface a camera sample sees (written by the Vulkan
  * G-buffer pass, read by the gather-point kernel). */
 #define RG_NO_TRIANGLE 0xffffffffu

@@ -17,9 +17,9 @@ endif()
 # "slow", so that the sanitizer run can leave them out with `ctest -LE slow`.
 set(RG_SLOW_TESTS Bvh.HundredThousandTriangleSoupMatchesBruteForce
     Knn.NeighbourSetsEqualBruteForceOverAMillionPhotons
-    Render.CornellCausticsTermsMatchReference VkRaster.ReportsDeviceTimesOnCornellScenes
+    Render.CornellCausticsTermsMatchReference DirectLight.ReportsDeviceTimesOnCornellScenes
     Render.SelectiveAaLowersTheErrorOnEdgePixels Render.PeelAndListsAgree
-    VkGather.PeelAndListsAgreeOnCornellScenes Render.IndirectConvergesWithDirectionsAndResolution
+    FinalGather.PeelAndListsAgreeOnCornellScenes Render.IndirectConvergesWithDirectionsAndResolution
     Render.CornellBoxTermsMatchReference Render.CornersWhereFloorMeetsWallsMatchReference
     Render.BlockContactEdgesMatchReference Render.CornellBoxDirectMatchesReferenceAndFallsWithS
     Photons.FurnaceIrradianceWithinTwoPercentEverywhere HardScene.* Scenes/HardScene.*

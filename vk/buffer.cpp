@@ -1,4 +1,4 @@
-// Creation, mapping and host copies of rg::vk::Buffer.
+// Creation, mapping, host copies and device uploads of rg::vk::Buffer.
 #include "vk/buffer.h"
 
 #include <cstring>
@@ -6,14 +6,13 @@
 #include <utility>
 
 #include "host/base/error.h"
+#include "vk/barriers.h"
 
 namespace rg::vk {
 
-Buffer::Buffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, bool host_visible)
-    : Buffer() {
-  // Delegating to the empty constructor means a throw below still runs ~Buffer().
+Buffer::Buffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, bool host_visible) {
   if (size == 0) throw Error("internal error: a Vulkan buffer cannot be empty");
-  device_ = ctx.device();
+  const VkDevice device = ctx.device();
   size_ = size;
 
   VkBufferCreateInfo info{};
@@ -21,10 +20,12 @@ Buffer::Buffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, bool h
   info.size = size;
   info.usage = usage;
   info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  VK_CHECK(vkCreateBuffer(device_, &info, nullptr, &buffer_));
+  VkBuffer buffer = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateBuffer(device, &info, nullptr, &buffer));
+  buffer_ = Unique<VkBuffer>(device, buffer, vkDestroyBuffer);
 
   VkMemoryRequirements req{};
-  vkGetBufferMemoryRequirements(device_, buffer_, &req);
+  vkGetBufferMemoryRequirements(device, buffer, &req);
   const VkMemoryPropertyFlags flags =
       host_visible ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
                    : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
@@ -32,44 +33,27 @@ Buffer::Buffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, bool h
   alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
   alloc.allocationSize = req.size;
   alloc.memoryTypeIndex = ctx.find_memory_type(req.memoryTypeBits, flags);
-  VK_CHECK(vkAllocateMemory(device_, &alloc, nullptr, &memory_));
-  VK_CHECK(vkBindBufferMemory(device_, buffer_, memory_, 0));
-  if (host_visible) VK_CHECK(vkMapMemory(device_, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_));
-}
-
-Buffer::~Buffer() {
-  release();
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  VK_CHECK(vkAllocateMemory(device, &alloc, nullptr, &memory));
+  memory_ = Unique<VkDeviceMemory>(device, memory, vkFreeMemory);
+  VK_CHECK(vkBindBufferMemory(device, buffer, memory, 0));
+  if (host_visible) VK_CHECK(vkMapMemory(device, memory, 0, VK_WHOLE_SIZE, 0, &mapped_));
 }
 
 Buffer::Buffer(Buffer&& other) noexcept
-    : device_(std::exchange(other.device_, VK_NULL_HANDLE)),
-      buffer_(std::exchange(other.buffer_, VK_NULL_HANDLE)),
-      memory_(std::exchange(other.memory_, VK_NULL_HANDLE)),
+    : memory_(std::move(other.memory_)),
+      buffer_(std::move(other.buffer_)),
       size_(std::exchange(other.size_, 0)),
       mapped_(std::exchange(other.mapped_, nullptr)) {}
 
 Buffer& Buffer::operator=(Buffer&& other) noexcept {
   if (this != &other) {
-    release();
-    device_ = std::exchange(other.device_, VK_NULL_HANDLE);
-    buffer_ = std::exchange(other.buffer_, VK_NULL_HANDLE);
-    memory_ = std::exchange(other.memory_, VK_NULL_HANDLE);
+    buffer_ = std::move(other.buffer_);  // the old buffer goes before its memory
+    memory_ = std::move(other.memory_);
     size_ = std::exchange(other.size_, 0);
     mapped_ = std::exchange(other.mapped_, nullptr);
   }
   return *this;
-}
-
-void Buffer::release() noexcept {
-  if (device_ == VK_NULL_HANDLE) return;
-  if (buffer_ != VK_NULL_HANDLE) vkDestroyBuffer(device_, buffer_, nullptr);
-  // Freeing the memory also unmaps it.
-  if (memory_ != VK_NULL_HANDLE) vkFreeMemory(device_, memory_, nullptr);
-  device_ = VK_NULL_HANDLE;
-  buffer_ = VK_NULL_HANDLE;
-  memory_ = VK_NULL_HANDLE;
-  size_ = 0;
-  mapped_ = nullptr;
 }
 
 void Buffer::check_range(VkDeviceSize bytes, VkDeviceSize offset) const {
@@ -89,6 +73,21 @@ void Buffer::upload(const void* src, VkDeviceSize bytes, VkDeviceSize offset) {
 void Buffer::download(void* dst, VkDeviceSize bytes, VkDeviceSize offset) const {
   check_range(bytes, offset);
   if (bytes > 0) std::memcpy(dst, static_cast<const char*>(mapped_) + offset, bytes);
+}
+
+Buffer upload_to_device(Context& ctx, const void* data, VkDeviceSize bytes,
+                        VkBufferUsageFlags usage, VkPipelineStageFlags dst_stages,
+                        VkAccessFlags dst_access) {
+  Buffer staging(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
+  staging.upload(data, bytes);
+  Buffer out(ctx, bytes, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
+  ctx.submit_and_wait([&](VkCommandBuffer cmd) {
+    const VkBufferCopy region{0, 0, bytes};
+    vkCmdCopyBuffer(cmd, staging.handle(), out.handle(), 1, &region);
+    memory_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, dst_stages,
+                   dst_access);
+  });
+  return out;
 }
 
 }  // namespace rg::vk

@@ -1,6 +1,7 @@
 // A VkBuffer with its own VkDeviceMemory. Host-visible buffers stay mapped for their
 // whole life, which is how data moves between host and device (lavapipe and
-// integrated GPUs have no separate device memory, so there is no staging copy).
+// integrated GPUs have no separate device memory, so there is no staging copy); data
+// every pass reads goes to device-local memory once, through upload_to_device().
 #pragma once
 
 #include <vulkan/vulkan.h>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "vk/context.h"
+#include "vk/unique.h"
 
 namespace rg::vk {
 
@@ -18,13 +20,10 @@ class Buffer {
   // host_visible: HOST_VISIBLE | HOST_COHERENT memory, mapped persistently;
   // else DEVICE_LOCAL.
   Buffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, bool host_visible);
-  ~Buffer();
   Buffer(Buffer&& other) noexcept;
   Buffer& operator=(Buffer&& other) noexcept;
-  Buffer(const Buffer&) = delete;
-  Buffer& operator=(const Buffer&) = delete;
 
-  VkBuffer handle() const { return buffer_; }
+  VkBuffer handle() const { return buffer_.get(); }
   VkDeviceSize size() const { return size_; }
   bool host_visible() const { return mapped_ != nullptr; }
   void* mapped() const { return mapped_; }  // nullptr unless host-visible
@@ -48,13 +47,20 @@ class Buffer {
 
  private:
   void check_range(VkDeviceSize bytes, VkDeviceSize offset) const;
-  void release() noexcept;
 
-  VkDevice device_ = VK_NULL_HANDLE;
-  VkBuffer buffer_ = VK_NULL_HANDLE;
-  VkDeviceMemory memory_ = VK_NULL_HANDLE;
+  // Destroyed last to first: the buffer, then its memory (which unmaps it).
+  Unique<VkDeviceMemory> memory_;
+  Unique<VkBuffer> buffer_;
   VkDeviceSize size_ = 0;
   void* mapped_ = nullptr;
 };
+
+// A DEVICE_LOCAL buffer (`usage` plus TRANSFER_DST) holding `bytes` of `data`, copied
+// through a staging buffer in one submission whose barrier makes the copy visible to
+// `dst_stages` / `dst_access` of every later submission (queue order alone does not).
+// On a discrete GPU what every pass reads must not live in host memory.
+Buffer upload_to_device(Context& ctx, const void* data, VkDeviceSize bytes,
+                        VkBufferUsageFlags usage, VkPipelineStageFlags dst_stages,
+                        VkAccessFlags dst_access);
 
 }  // namespace rg::vk

@@ -1,58 +1,45 @@
-// A compute pipeline built from an embedded SPIR-V shader whose only resources are
-// storage buffers at bindings 0..N-1 of set 0 and an optional push-constant block.
+// A compute pipeline from an embedded SPIR-V shader with one descriptor set (binding i
+// of the given type i) and an optional push-constant block, and the commands that run
+// it: bind, then per dispatch its set, its push constants and the workgroups.
 #pragma once
 
 #include <vulkan/vulkan.h>
 
-#include <array>
 #include <cstdint>
-#include <initializer_list>
 #include <string>
 #include <string_view>
+#include <vector>
 
-#include "vk/buffer.h"
 #include "vk/context.h"
+#include "vk/descriptors.h"
+#include "vk/unique.h"
 
 namespace rg::vk {
 
 class ComputePipeline {
  public:
   ComputePipeline() = default;  // empty; only to be assigned to
-  // spirv_name: the shader's file name, e.g. "roundtrip.comp" for the build's
-  // embedded "spirv/roundtrip.comp.spv".
-  ComputePipeline(Context& ctx, std::string_view spirv_name, uint32_t num_storage_buffers,
+  // spirv_name: the shader's file name, e.g. "roundtrip.comp" for the build's embedded
+  // "spirv/roundtrip.comp.spv".
+  ComputePipeline(Context& ctx, std::string_view spirv_name, std::vector<VkDescriptorType> bindings,
                   uint32_t push_constant_bytes);
-  ~ComputePipeline();
-  ComputePipeline(ComputePipeline&& other) noexcept;
-  ComputePipeline& operator=(ComputePipeline&& other) noexcept;
-  ComputePipeline(const ComputePipeline&) = delete;
-  ComputePipeline& operator=(const ComputePipeline&) = delete;
 
-  // Points bindings 0..N-1 at whole buffers, in order. Not while a command buffer that
-  // uses this pipeline is pending: there is one descriptor set.
-  void bind_buffers(std::initializer_list<const Buffer*> buffers);
+  const SetLayout& set_layout() const { return set_layout_; }
+  VkPipelineLayout layout() const { return layout_.get(); }
+  VkPipeline handle() const { return pipeline_.get(); }
 
-  // Records bind, push constants (push_bytes must equal push_constant_bytes) and a
-  // dispatch of gx * gy * gz workgroups.
-  void dispatch(VkCommandBuffer cmd, uint32_t gx, uint32_t gy, uint32_t gz, const void* push,
-                uint32_t push_bytes) const;
-
-  VkPipeline handle() const { return pipeline_; }
-  VkPipelineLayout layout() const { return layout_; }
+  void bind(VkCommandBuffer cmd) const;
+  // After bind(): binds `set`, pushes `push_bytes` (which must equal the pipeline's) and
+  // dispatches `groups_x` workgroups; throws past the device's workgroup count limit.
+  void dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t push_bytes,
+                uint32_t groups_x) const;
 
  private:
-  void release() noexcept;
-
-  VkDevice device_ = VK_NULL_HANDLE;
-  VkShaderModule module_ = VK_NULL_HANDLE;
-  VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
-  VkPipelineLayout layout_ = VK_NULL_HANDLE;
-  VkPipeline pipeline_ = VK_NULL_HANDLE;
-  VkDescriptorPool pool_ = VK_NULL_HANDLE;
-  VkDescriptorSet set_ = VK_NULL_HANDLE;  // freed with pool_
-  uint32_t num_buffers_ = 0;
+  SetLayout set_layout_;
+  Unique<VkPipelineLayout> layout_;
+  Unique<VkPipeline> pipeline_;
   uint32_t push_bytes_ = 0;
-  std::array<uint32_t, 3> max_groups_{};
+  uint32_t max_groups_x_ = 0;
   std::string name_;  // for error messages
 };
 

@@ -24,6 +24,7 @@
 #include "host/stages/photons/photon_density.h"
 #include "host/stages/primary/gbuffer_pass.h"
 #include "host/stages/primary/selective_aa.h"
+#include "vk/scene_geometry.h"
 
 namespace rg {
 namespace {
@@ -129,13 +130,14 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   const std::vector<float> extra_jitter(all_jitter.begin() + 2 * o.spp, all_jitter.end());
   std::vector<RgPrimaryHit> texels;
   double gbuf_dev = 0.0;
+  const vk::SceneGeometry vk_scene(vk, scene.triangles);
   {
-    GBufferPass gbuf(vk, scene.triangles);
+    GBufferPass gbuf(vk, vk_scene);
     const RgCamera cam = make_camera(scene.camera, w, h);
     texels.reserve(static_cast<std::size_t>(w) * h * o.spp);
     for (unsigned s = 0; s < o.spp; ++s) {
-      const std::vector<GBufferTexel> t = gbuf.render(cam, jitter[2 * s], jitter[2 * s + 1]);
-      for (const GBufferTexel& x : t) texels.push_back({x.triangle, x.b1, x.b2, x.t});
+      const std::vector<RgPrimaryHit> t = gbuf.render(cam, jitter[2 * s], jitter[2 * s + 1]);
+      texels.insert(texels.end(), t.begin(), t.end());
       gbuf_dev += gbuf.last_device_seconds();
     }
   }
@@ -210,7 +212,7 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   {
     DirectLightSettings dls;
     dls.shadow_res = o.shadow_res;
-    DirectLight direct(vk, scene.triangles, dls);
+    DirectLight direct(vk, vk_scene, dls);
     Progress bar("shadow maps", static_cast<double>(ls.size()), o.progress);
     const std::vector<float> e =
         direct.irradiance(gs.points, ls, [&](uint32_t done, uint32_t) { bar.update(done); });
@@ -231,10 +233,10 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
     FinalGatherSettings fs;
     fs.res = o.gather_res;
     fs.method = o.gather_method;
-    FinalGather gather(vk, scene.triangles, lattice, albedo, fs);
-    std::vector<GatherDirection> dirs;
-    for (const GatherDir& g : gather_directions(o.directions, o.seed))
-      dirs.push_back({{g.dir.x, g.dir.y, g.dir.z, 0.0f}, {g.jitter.x, g.jitter.y, 0.0f, 0.0f}});
+    const GatherShading shading{albedo, lattice.tri_first, lattice.tri_level,
+                                lattice.tri_back_first, lattice.irradiance};
+    FinalGather gather(vk, vk_scene, shading, fs);
+    const std::vector<GatherDirection> dirs = gather_directions(o.directions, o.seed);
     Progress bar("final gather", static_cast<double>(dirs.size()), o.progress);
     const std::vector<float> e =
         gather.irradiance(gs.points, dirs, [&](uint32_t done, uint32_t) { bar.update(done); });

@@ -4,23 +4,11 @@
 // power * max(0, n_l.w) * max(0, n_x.-w) / d^2 to x's irradiance (one invocation per
 // point, so the read-modify-write of its own element needs no atomics).
 
+#extension GL_GOOGLE_include_directive : require
+#include "shared_types.glsl"
+
 layout(local_size_x = 64) in;
 
-struct GatherPoint {  // RgGatherPoint, std430: each vec3 and the scalar after it pack
-  vec3 pos;
-  int pixel;
-  vec3 normal;
-  int triangle;
-  vec3 weight;
-  float b1;
-  vec3 albedo;
-  float b2;
-};
-struct LightSample {  // RgLightSample
-  vec4 pos;
-  vec4 normal;
-  vec4 power;
-};
 struct Frame {  // the orthonormal frame the sample's faces were rendered with
   vec4 t;
   vec4 b;
@@ -67,11 +55,6 @@ layout(push_constant) uniform Push {
 const float kNormalOffset = 0.05;
 const float kPlaneTexels = 8.0;
 
-struct Triangle {  // RgTriangle
-  vec4 v0;
-  vec4 v1;
-  vec4 v2;
-};
 layout(std430, binding = 5) readonly buffer Triangles { Triangle tris[]; };
 
 // True when the segment from y to p meets triangle t (Moller-Trumbore, edges

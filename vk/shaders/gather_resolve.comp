@@ -18,27 +18,15 @@
 // Both methods add a direction's contribution to irradiance[i] one direction after the
 // other, so their sums are rounded alike and the batching changes nothing.
 
+#extension GL_GOOGLE_include_directive : require
+#include "shared_types.glsl"
+
 layout(local_size_x = 64) in;
 
-struct GatherPoint {  // RgGatherPoint, std430: each vec3 and the scalar after it pack
-  vec3 pos;
-  int pixel;
-  vec3 normal;
-  int triangle;
-  vec3 weight;
-  float b1;
-  vec3 albedo;
-  float b2;
-};
-struct Triangle {  // RgTriangle
-  vec4 v0;
-  vec4 v1;
-  vec4 v2;
-};
 struct Shade {       // per scene triangle
   vec4 albedo;       // rgb: albedo (0 for mirror and glass)
   uvec4 lattice;     // x: first lattice sample, y: level n (0: no lattice), z: first
-                     // sample of the back face's lattice (kNoBack: none)
+                     // sample of the back face's lattice (RG_NO_LATTICE: none)
 };
 struct Frame {  // a direction's view, the floats gather_ortho.vert projected with
   vec4 right;
@@ -192,7 +180,6 @@ vec3 lattice_at(uint first, uint n, float b1, float b2) {
          (1.0 - fy) * lattice_sample(first, n, i + 1u, j);
 }
 
-const uint kNoBack = 0xffffffffu;
 
 // albedo * E at p + lambda w on triangle t, from the lattice of the face the ray meets
 // (a back face without one, which no photon reached, occludes but gives nothing). The
@@ -205,7 +192,7 @@ vec3 radiance(uint t, vec3 p, vec3 w, float lambda) {
   uint first = shades[t].lattice.x;
   if (dot(cross(e1, e2), w) >= 0.0) {
     first = shades[t].lattice.z;
-    if (first == kNoBack) return vec3(0.0);
+    if (first == RG_NO_LATTICE) return vec3(0.0);
   }
   vec3 h = p + lambda * w - v0;
   float d00 = dot(e1, e1), d01 = dot(e1, e2), d11 = dot(e2, e2);

@@ -9,9 +9,13 @@
 #include <vector>
 
 #include "cl/shared_types.h"
-#include "vk/buffer.h"
+#include "vk/compute.h"
 #include "vk/context.h"
 #include "vk/image.h"
+#include "vk/point_chunks.h"
+#include "vk/scene_geometry.h"
+#include "vk/timer.h"
+#include "vk/unique.h"
 
 namespace rg {
 
@@ -25,8 +29,8 @@ struct DirectLightSettings {
 
 class DirectLight {
  public:
-  // tris: the occluders, the scene's triangles (order does not matter).
-  DirectLight(vk::Context& ctx, const std::vector<RgTriangle>& tris,
+  // geometry: the occluders, the scene's triangles.
+  DirectLight(vk::Context& ctx, const vk::SceneGeometry& geometry,
               DirectLightSettings settings = {});
 
   // Irradiance E (W/m^2) at every gather point from all samples, RGB: 3 floats per
@@ -41,37 +45,32 @@ class DirectLight {
 
   // Device time of the last irradiance() (timestamp queries, summed over its
   // submissions), or -1 where the queue has no timestamps.
-  double last_device_seconds() const { return device_seconds_; }
+  double last_device_seconds() const { return device_time_.seconds; }
 
   uint32_t samples_per_batch() const { return batch_; }
 
   struct Frame;  // a light sample's orthonormal frame (direct_light.cpp)
 
  private:
-  struct PointChunk;
   void ensure_maps(uint32_t samples);
   void record_batch(VkCommandBuffer cmd, const std::vector<RgLightSample>& samples,
                     const std::vector<Frame>& frames, uint32_t first, uint32_t count,
-                    const std::vector<PointChunk>& chunks);
+                    const vk::PointChunks& chunks);
 
   vk::Context& ctx_;
+  const vk::SceneGeometry& geometry_;
   DirectLightSettings settings_;
   uint32_t batch_ = 0;  // light samples per batch
-  uint32_t num_vertices_ = 0;
-  double bounds_min_[3] = {0, 0, 0}, bounds_max_[3] = {0, 0, 0};
-  vk::Buffer vertices_;
   vk::Unique<VkRenderPass> render_pass_;
   vk::Unique<VkPipelineLayout> raster_layout_;
   vk::Unique<VkPipeline> raster_pipeline_;
-  vk::Unique<VkDescriptorSetLayout> set_layout_;
-  vk::Unique<VkPipelineLayout> compute_layout_;
-  vk::Unique<VkPipeline> compute_pipeline_;
+  vk::ComputePipeline accumulate_;
   // 3 layers per sample of a batch: the +n face, then the front halves of the +-t and
   // +-b faces, two to a layer. One depth image serves every pass in turn.
   vk::Image maps_, depth_;
   std::vector<vk::Unique<VkFramebuffer>> framebuffers_;  // one per layer of maps_
   vk::DeviceTimer timer_;
-  double device_seconds_ = -1.0;
+  vk::DeviceTime device_time_;
 };
 
 }  // namespace rg

@@ -10,18 +10,26 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <utility>
 #include <vector>
 
 #include "cl/shared_types.h"
-#include "host/stages/photons/irradiance_lattice.h"
+#include "host/stages/gather/gather_directions.h"
 #include "vk/buffer.h"
+#include "vk/compute.h"
 #include "vk/context.h"
+#include "vk/descriptors.h"
 #include "vk/image.h"
+#include "vk/scene_geometry.h"
+#include "vk/timer.h"
+#include "vk/unique.h"
 
 namespace rg {
 
 enum class GatherMethod { peel, lists };
+// "lists" or "peel": the flag's values and what render.json records.
+const char* gather_method_name(GatherMethod method);
 
 struct FinalGatherSettings {
   // Texels along an edge of a direction's view of the scene's bounding sphere.
@@ -35,20 +43,22 @@ struct FinalGatherSettings {
   uint32_t max_directions_per_batch = 32;
 };
 
-struct GatherDirection {
-  float dir[4];     // xyz: unit direction w (normalised again on use)
-  float jitter[4];  // x, y: sub-texel offset of the texel grid, in [0, 1)
+// The radiance a gather ray meets, as plain arrays: per scene triangle its Lambertian
+// albedo (RGB; 0 for mirror and glass: they occlude, but what they pass on is in the
+// caustic term) and where its irradiance lattice lies in `irradiance` (RGB per lattice
+// sample), in IrradianceLattice's layout (host/stages/photons/irradiance_lattice.h).
+struct GatherShading {
+  std::span<const float> albedo;          // 3 per triangle
+  std::span<const rg_u32> lattice_first;  // first sample of the front face's lattice
+  std::span<const rg_u32> lattice_level;  // level n, 0: no lattice
+  // First sample of the back face's lattice, or RG_NO_LATTICE; empty: none has one.
+  std::span<const rg_u32> lattice_back_first;
+  std::span<const float> irradiance;
 };
-static_assert(sizeof(GatherDirection) == 32);
 
 class FinalGather {
  public:
-  // tris: the scene's triangles in scene order. lattice: irradiance per scene triangle
-  // (tri_first, tri_level, irradiance). albedo: RGB per scene triangle, the Lambertian
-  // albedo of a diffuse triangle and 0 for mirror and glass (they occlude, but what
-  // they pass on is in the caustic term).
-  FinalGather(vk::Context& ctx, const std::vector<RgTriangle>& tris,
-              const IrradianceLattice& lattice, const std::vector<float>& albedo,
+  FinalGather(vk::Context& ctx, const vk::SceneGeometry& geometry, const GatherShading& shading,
               FinalGatherSettings settings = {});
 
   // Indirect irradiance, RGB (3 floats) per point in the points' order:
@@ -70,7 +80,7 @@ class FinalGather {
   // peeling (layer, depth and count images + per-point state) took; peel: the most
   // layers peeled for one direction, lists: the longest list a gather point walked;
   // lists: the batches rerun after a node-buffer overflow.
-  double last_device_seconds() const { return device_seconds_; }
+  double last_device_seconds() const { return device_time_.seconds; }
   uint64_t last_peak_bytes() const { return peak_bytes_; }
   uint32_t last_layers() const { return layers_; }
   uint32_t last_overflows() const { return overflows_; }
@@ -81,45 +91,49 @@ class FinalGather {
   const float* centre() const { return centre_; }
   float radius() const { return radius_; }
 
-  struct Frame;  // a direction's view (final_gather.cpp)
+  struct Frame;  // a direction's view (final_gather_batches.cpp)
+  struct Call;   // what one irradiance() call shares between its batches
 
  private:
-  struct PointChunk;
-  struct Call;
+  void make_pipelines();
+  void run_lists(Call& call, uint32_t num_dirs,
+                 const std::function<void(uint32_t, uint32_t)>& progress);
+  void run_peel(Call& call, uint32_t num_dirs,
+                const std::function<void(uint32_t, uint32_t)>& progress);
   void record_lists(VkCommandBuffer cmd, const Call& call, uint32_t first, uint32_t count);
   void record_count(VkCommandBuffer cmd, const Call& call, uint32_t first, uint32_t count);
   void record_peel(VkCommandBuffer cmd, const Call& call, uint32_t first, uint32_t count,
                    const std::vector<uint32_t>& layers);
-  void raster_pass(VkCommandBuffer cmd, VkPipeline pipeline, VkPipelineLayout layout,
-                   VkDescriptorSet set, VkFramebuffer framebuffer, const Frame& frame,
-                   uint32_t layer, uint32_t capacity, uint32_t first_layer);
-  void dispatch(VkCommandBuffer cmd, const Call& call, uint32_t mode, uint32_t first,
-                uint32_t count, uint32_t layer, uint32_t capacity);
-  void add_device_time();
+  void raster_pass(VkCommandBuffer cmd, VkPipeline pipeline, VkPipeline lines,
+                   VkPipelineLayout layout, VkDescriptorSet set, VkFramebuffer framebuffer,
+                   const Frame& frame, uint32_t layer, uint32_t capacity, uint32_t first_layer);
+  void resolve(VkCommandBuffer cmd, const Call& call, uint32_t mode, uint32_t first, uint32_t count,
+               uint32_t layer, uint32_t capacity);
 
   vk::Context& ctx_;
+  const vk::SceneGeometry& geometry_;
   FinalGatherSettings settings_;
   uint32_t batch_max_ = 1;
-  uint32_t num_vertices_ = 0;
   float centre_[3] = {0, 0, 0};
   float radius_ = 0.0f;
   float texels_per_unit_ = 0.0f;
   float normal_offset_ = 0.0f;
-  vk::Buffer vertices_, shades_, lattice_, counters_, dummy_;
+  vk::Buffer shades_, lattice_, counters_, dummy_;
   vk::Unique<VkRenderPass> render_pass_;
   vk::Unique<VkSampler> sampler_;
-  vk::Unique<VkDescriptorSetLayout> fill_set_layout_, peel_set_layout_, compute_set_layout_;
-  vk::Unique<VkPipelineLayout> fill_layout_, peel_layout_, compute_layout_;
-  vk::Unique<VkPipeline> list_pipeline_, count_pipeline_, peel_pipeline_, compute_pipeline_;
+  vk::SetLayout fill_set_layout_, peel_set_layout_;
+  vk::Unique<VkPipelineLayout> fill_layout_, peel_layout_;
+  vk::Unique<VkPipeline> list_pipeline_, count_pipeline_, peel_pipeline_;
   vk::Unique<VkPipeline> list_lines_, count_lines_, peel_lines_;  // edges as lines (may be null)
-  std::vector<std::pair<uint32_t, uint32_t>> line_runs_;          // (first, count) triangles
+  vk::ComputePipeline resolve_;
+  std::vector<std::pair<uint32_t, uint32_t>> line_runs_;  // (first, count) triangles
   // heads: one r32ui layer a direction of a batch (list heads, or peeling's fragment
   // counts); keys: the two peel layers in turn, (depth bits, triangle + 1), also the
   // colour attachment the list and count passes do not write.
   vk::Image heads_, keys_, depth_;
   vk::Unique<VkFramebuffer> framebuffers_[2];
   vk::DeviceTimer timer_;
-  double device_seconds_ = -1.0;
+  vk::DeviceTime device_time_;
   uint64_t peak_bytes_ = 0;
   uint32_t layers_ = 0, overflows_ = 0;
 };

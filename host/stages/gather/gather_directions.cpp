@@ -3,12 +3,13 @@
 #include "host/stages/gather/gather_directions.h"
 
 #include <cmath>
+#include <glm/glm.hpp>
 #include <numbers>
 #include <random>
 
 namespace rg {
 
-std::vector<GatherDir> gather_directions(unsigned count, unsigned seed) {
+std::vector<GatherDirection> gather_directions(unsigned count, unsigned seed) {
   std::mt19937_64 rng(0xd1b54a32d192ed03ull ^ seed);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   const double u1 = u01(rng), u2 = u01(rng), u3 = u01(rng);
@@ -23,7 +24,7 @@ std::vector<GatherDir> gather_directions(unsigned count, unsigned seed) {
       {2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)},
       {2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)}};
   const double golden = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<GatherDir> out(count);
+  std::vector<GatherDirection> out(count);
   for (unsigned i = 0; i < count; ++i) {
     const double z = 1.0 - (2.0 * i + 1.0) / count;
     const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
@@ -32,8 +33,9 @@ std::vector<GatherDir> gather_directions(unsigned count, unsigned seed) {
     glm::vec3 d;
     for (int a = 0; a < 3; ++a)
       d[a] = static_cast<float>(m[a][0] * v[0] + m[a][1] * v[1] + m[a][2] * v[2]);
-    out[i].dir = glm::normalize(d);
-    out[i].jitter = {static_cast<float>(u01(rng)), static_cast<float>(u01(rng))};
+    d = glm::normalize(d);
+    out[i] = {{d.x, d.y, d.z, 0.0f},
+              {static_cast<float>(u01(rng)), static_cast<float>(u01(rng)), 0.0f, 0.0f}};
   }
   return out;
 }

@@ -4,16 +4,17 @@
 // discreteness both turn into soft, unstructured banding instead of fixed patterns.
 #pragma once
 
-#include <glm/glm.hpp>
 #include <vector>
 
 namespace rg {
 
-struct GatherDir {
-  glm::vec3 dir;     // unit
-  glm::vec2 jitter;  // in [0, 1): the grid's sub-texel offset
+// The layout the final gather reads (its frames are built from it).
+struct GatherDirection {
+  float dir[4];     // xyz: unit direction w (normalised again on use); w: 0
+  float jitter[4];  // x, y: sub-texel offset of the texel grid, in [0, 1); z, w: 0
 };
+static_assert(sizeof(GatherDirection) == 32);
 
-std::vector<GatherDir> gather_directions(unsigned count, unsigned seed);
+std::vector<GatherDirection> gather_directions(unsigned count, unsigned seed);
 
 }  // namespace rg

@@ -26,7 +26,7 @@ struct IrradianceLattice {
   // Per scene triangle: index of the first sample of its back face's lattice (the same
   // level and layout), or kNoBack where no photon reached its back.
   std::vector<rg_u32> tri_back_first;
-  static constexpr rg_u32 kNoBack = 0xffffffffu;
+  static constexpr rg_u32 kNoBack = RG_NO_LATTICE;
   std::vector<float> irradiance;  // RGB per sample
   std::size_t samples() const { return irradiance.size() / 3; }
   double seconds = 0.0;  // density kernel device time

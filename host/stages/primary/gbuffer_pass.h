@@ -11,28 +11,23 @@
 #include "vk/buffer.h"
 #include "vk/context.h"
 #include "vk/image.h"
+#include "vk/scene_geometry.h"
+#include "vk/timer.h"
+#include "vk/unique.h"
 
 namespace rg {
 
-struct GBufferTexel {
-  static constexpr uint32_t kNone = 0xffffffffu;
-  uint32_t triangle;  // scene triangle index, or kNone where the ray hits nothing
-  float b1, b2;       // perspective-correct barycentrics of v1 and v2 at the sample
-  // The hit is eye + t * d with the *unnormalised* ray direction
-  // d = forward + (2u-1) right + (1-2v) up; -1 where the ray hits nothing.
-  float t;
-};
-static_assert(sizeof(GBufferTexel) == 16);
-
 class GBufferPass {
  public:
-  // tris: the scene's triangles in scene order (texels name them by that index).
-  GBufferPass(vk::Context& ctx, const std::vector<RgTriangle>& tris);
+  // geometry: the scene's triangles (texels name them by their scene index).
+  GBufferPass(vk::Context& ctx, const vk::SceneGeometry& geometry);
 
   // cam.width x cam.height texels, row-major, row 0 at the top (v = 0). Pixel (px, py)
   // is sampled at u = (px + jx) / width, v = (py + jy) / height; jx, jy in [0, 1),
-  // (0.5, 0.5) is the pixel centre.
-  std::vector<GBufferTexel> render(const RgCamera& cam, float jx, float jy);
+  // (0.5, 0.5) is the pixel centre. A texel's t is along the *unnormalised* ray
+  // direction d = forward + (2u-1) right + (1-2v) up (the hit is eye + t d); where the
+  // ray hits nothing, triangle is RG_NO_TRIANGLE and t is -1.
+  std::vector<RgPrimaryHit> render(const RgCamera& cam, float jx, float jy);
 
   // Device time of the last render() (timestamp queries), or -1 where the queue has
   // no timestamps.
@@ -42,9 +37,7 @@ class GBufferPass {
   void resize(uint32_t width, uint32_t height);
 
   vk::Context& ctx_;
-  uint32_t num_vertices_ = 0;
-  double bounds_min_[3] = {0, 0, 0}, bounds_max_[3] = {0, 0, 0};
-  vk::Buffer vertices_;
+  const vk::SceneGeometry& geometry_;
   vk::Unique<VkRenderPass> render_pass_;
   vk::Unique<VkPipelineLayout> layout_;
   vk::Unique<VkPipeline> pipeline_;

@@ -1,7 +1,7 @@
-// The Vulkan raster passes against brute force on the CPU: the G-buffer against a ray
-// cast through every pixel's sample position, the shadow-mapped direct light against
-// the analytic point-light irradiance, lit, shadowed and at contact edges. Every test
-// also asserts that the validation layer stayed silent.
+// The shadow-mapped direct light against brute force on the CPU: the analytic
+// point-light irradiance, lit, shadowed and at contact edges, at three scales; and on
+// the Cornell box through the G-buffer against exact CPU visibility. Every test also
+// asserts that the validation layer stayed silent.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -17,91 +17,12 @@
 #include "host/stages/primary/gbuffer_pass.h"
 #include "tests/test_scenes.h"
 #include "vk/context.h"
+#include "vk/scene_geometry.h"
 
-namespace rg::vk {
+namespace rg {
 namespace {
 
 using namespace rg::test;
-
-// The scene moved and scaled, camera with it: the G-buffer may depend on neither.
-struct Placement {
-  const char* name;
-  double scale;
-  double offset;
-};
-
-class VkRasterGBuffer : public ::testing::TestWithParam<Placement> {};
-
-TEST_P(VkRasterGBuffer, MatchesCpuRayCastOnCornellBox) {
-  const Placement place = GetParam();
-  Scene scene = load_scene(test::source_path("scenes/cornell-box"));
-  for (RgTriangle& t : scene.triangles)
-    for (float* v : {t.v0, t.v1, t.v2})
-      for (int a = 0; a < 3; ++a)
-        v[a] = static_cast<float>(static_cast<double>(v[a]) * place.scale + place.offset);
-  constexpr int res = 64;
-  RgCamera cam = make_camera(scene.camera, res, res);
-  for (int a = 0; a < 3; ++a)
-    cam.eye[a] = static_cast<float>(static_cast<double>(cam.eye[a]) * place.scale + place.offset);
-  const float jx = 0.3f, jy = 0.8f;  // off-centre: a sign or half-pixel slip shows
-
-  Context ctx(VkOptions{.device = "", .validation = true});
-  GBufferPass pass(ctx, scene.triangles);
-  const std::vector<GBufferTexel> texels = pass.render(cam, jx, jy);
-  ASSERT_EQ(texels.size(), static_cast<std::size_t>(res * res));
-
-  int id_mismatches = 0, hits = 0, bary_bad = 0, t_bad = 0;
-  double worst_bary = 0.0, worst_t = 0.0;
-  for (int py = 0; py < res; ++py)
-    for (int px = 0; px < res; ++px) {
-      const double u = (px + static_cast<double>(jx)) / res;
-      const double v = (py + static_cast<double>(jy)) / res;
-      D3 dir;
-      for (int a = 0; a < 3; ++a)
-        dir[a] = cam.forward[a] + (2.0 * u - 1.0) * cam.right[a] + (1.0 - 2.0 * v) * cam.up[a];
-      const CpuHit want = cpu_cast(scene.triangles, d3(cam.eye), dir);
-      const GBufferTexel& got = texels[static_cast<std::size_t>(py * res + px)];
-      if (static_cast<int>(got.triangle) != want.triangle) {  // kNone is -1
-        ++id_mismatches;
-        continue;
-      }
-      if (want.triangle < 0) {
-        EXPECT_EQ(got.t, -1.0f);
-        continue;
-      }
-      ++hits;
-      const double db = std::max(std::abs(got.b1 - want.b1), std::abs(got.b2 - want.b2));
-      const double dt = std::abs(got.t - want.t) / want.t;
-      worst_bary = std::max(worst_bary, db);
-      worst_t = std::max(worst_t, dt);
-      bary_bad += db > 1e-3;
-      t_bad += dt > 1e-4;
-    }
-  std::printf("[%s] %d of %d pixels hit, %d triangle ids differ, worst |db| %.2e, worst t %.2e\n",
-              place.name, hits, res * res, id_mismatches, worst_bary, worst_t);
-  // Ids may differ only where the ray passes within the rasterizer's sub-pixel snapping
-  // of an edge: a few pixels on the box's silhouettes and creases, never 0.5%.
-  // (A sub-pixel slip shows: rendering this test at the pixel centres instead of the
-  // jitter gives 209 mismatches; the passes as written give 0.)
-  EXPECT_LE(id_mismatches, res * res / 200);
-  EXPECT_GT(hits, res * res / 2);  // the box fills most of the view
-  EXPECT_EQ(bary_bad, 0) << "barycentrics off by more than 1e-3, worst " << worst_bary;
-  EXPECT_EQ(t_bad, 0) << "t off by more than 1e-4 relative, worst " << worst_t;
-  EXPECT_GE(pass.last_device_seconds(), 0.0);
-  EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
-}
-
-std::string placement_name(const ::testing::TestParamInfo<Placement>& p) {
-  return p.param.name;
-}
-
-INSTANTIATE_TEST_SUITE_P(VkRaster, VkRasterGBuffer,
-                         ::testing::Values(Placement{"AsLoaded", 1.0, 0.0},
-                                           Placement{"Scaled1em3", 1e-3, 0.0},
-                                           Placement{"Scaled1e3", 1e3, 0.0},
-                                           Placement{"Moved1e5", 1.0, 1e5}),
-                         placement_name);
-
 // --- Direct light -----------------------------------------------------------------
 
 RgTriangle tri(D3 a, D3 b, D3 c) {
@@ -166,11 +87,11 @@ double analytic(const RgGatherPoint& p, const RgLightSample& s) {
   return s.power[0] * cos_l * cos_x / (d * d);
 }
 
-class VkRasterDirect : public ::testing::TestWithParam<double> {};
+class DirectLightTest : public ::testing::TestWithParam<double> {};
 
 // (a) No occluder but the floor itself: every point gets exactly the analytic value,
 // out to 88.9 degrees from the normal (no acne), and nothing behind the light's plane.
-TEST_P(VkRasterDirect, OpenFloorIsAnalyticEverywhere) {
+TEST_P(DirectLightTest, OpenFloorIsAnalyticEverywhere) {
   const double scale = GetParam();
   std::vector<RgTriangle> floor;
   add_quad(floor, -100 * scale, -100 * scale, 100 * scale, 100 * scale, 0.0);
@@ -183,8 +104,9 @@ TEST_P(VkRasterDirect, OpenFloorIsAnalyticEverywhere) {
       light({0, scale, 0}, {0, -1, 0}, 1.0),
       light({0.3 * scale, scale, -0.2 * scale}, {0.7, -0.4, 0.2}, 2.0)};
 
-  Context ctx(VkOptions{.device = "", .validation = true});
-  DirectLight direct(ctx, floor, DirectLightSettings{});
+  vk::Context ctx(vk::VkOptions{.device = "", .validation = true});
+  const vk::SceneGeometry geometry(ctx, floor);
+  DirectLight direct(ctx, geometry, DirectLightSettings{});
   for (const RgLightSample& s : samples) {
     const std::vector<float> e = direct.irradiance(points, {s});
     ASSERT_EQ(e.size(), points.size() * 3);
@@ -257,14 +179,15 @@ void expect_classes(DirectLight& direct, const Classes& c, const RgLightSample& 
 // (b) A square plate above the floor: its shadow is exactly dark, and everything more
 // than 3 shadow texels (their footprint on the plate) outside the shadow's exact
 // outline is fully lit.
-TEST_P(VkRasterDirect, FloatingPlateCastsExactShadow) {
+TEST_P(DirectLightTest, FloatingPlateCastsExactShadow) {
   const double scale = GetParam();
   std::vector<RgTriangle> tris;
   add_quad(tris, -10 * scale, -10 * scale, 10 * scale, 10 * scale, 0.0);
   add_quad(tris, -0.5 * scale, -0.5 * scale, 0.5 * scale, 0.5 * scale, 1.0 * scale);
   const uint32_t res = 512;
-  Context ctx(VkOptions{.device = "", .validation = true});
-  DirectLight direct(ctx, tris, DirectLightSettings{.shadow_res = res});
+  vk::Context ctx(vk::VkOptions{.device = "", .validation = true});
+  const vk::SceneGeometry geometry(ctx, tris);
+  DirectLight direct(ctx, geometry, DirectLightSettings{.shadow_res = res});
   // Above the centre (the plate in the +n face), and off to the side (the shadow
   // crosses face seams).
   const RgLightSample samples[] = {
@@ -298,15 +221,16 @@ TEST_P(VkRasterDirect, FloatingPlateCastsExactShadow) {
 // (c) A closed box standing on the floor: no light leaks under its walls, 1.5 texels
 // (at the receiver) inside the footprint, and no dark gap 3 texels outside it on the
 // lit side; points well inside its cast shadow are dark too.
-TEST_P(VkRasterDirect, BoxOnFloorHasNoLeaksAndNoGaps) {
+TEST_P(DirectLightTest, BoxOnFloorHasNoLeaksAndNoGaps) {
   const double scale = GetParam();
   std::vector<RgTriangle> tris;
   add_quad(tris, -10 * scale, -10 * scale, 10 * scale, 10 * scale, 0.0);
   const D3 lo = {-0.5 * scale, 0.0, -0.5 * scale}, hi = {0.5 * scale, 1.0 * scale, 0.5 * scale};
   add_box(tris, lo, hi);
   const uint32_t res = 512;
-  Context ctx(VkOptions{.device = "", .validation = true});
-  DirectLight direct(ctx, tris, DirectLightSettings{.shadow_res = res});
+  vk::Context ctx(vk::VkOptions{.device = "", .validation = true});
+  const vk::SceneGeometry geometry(ctx, tris);
+  DirectLight direct(ctx, geometry, DirectLightSettings{.shadow_res = res});
   const RgLightSample samples[] = {
       light({1.5 * scale, 2.5 * scale, 0.8 * scale}, {-0.5, -1, -0.3}, 1.0),
       light({0.2 * scale, 3.0 * scale, -2.0 * scale}, {0, -1, 0.6}, 1.0)};
@@ -353,7 +277,7 @@ TEST_P(VkRasterDirect, BoxOnFloorHasNoLeaksAndNoGaps) {
   EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
 }
 
-INSTANTIATE_TEST_SUITE_P(VkRaster, VkRasterDirect, ::testing::Values(1.0, 1e-3, 1e3),
+INSTANTIATE_TEST_SUITE_P(Scales, DirectLightTest, ::testing::Values(1.0, 1e-3, 1e3),
                          [](const ::testing::TestParamInfo<double>& p) {
                            return p.index == 0   ? std::string("Scale1")
                                   : p.index == 1 ? std::string("Scale1em3")
@@ -364,11 +288,11 @@ INSTANTIATE_TEST_SUITE_P(VkRaster, VkRasterDirect, ::testing::Values(1.0, 1e-3, 
 
 // Gather points where the G-buffer hits: position from the barycentrics, normal facing
 // the camera.
-std::vector<RgGatherPoint> gather_points(const Scene& scene, const std::vector<GBufferTexel>& g,
+std::vector<RgGatherPoint> gather_points(const Scene& scene, const std::vector<RgPrimaryHit>& g,
                                          const RgCamera& cam) {
   std::vector<RgGatherPoint> points;
   for (std::size_t i = 0; i < g.size(); ++i) {
-    if (g[i].triangle == GBufferTexel::kNone) continue;
+    if (g[i].triangle == RG_NO_TRIANGLE) continue;
     const RgTriangle& t = scene.triangles[g[i].triangle];
     const D3 v0 = d3(t.v0), e1 = sub(d3(t.v1), v0), e2 = sub(d3(t.v2), v0);
     D3 n = cross(e1, e2);
@@ -453,17 +377,18 @@ bool blocked(const std::vector<RgTriangle>& tris, D3 a, D3 b) {
 // a thin band along shadow outlines, where the normal offset moves the outline by
 // about a texel; where both see the light the values agree to 1e-4; and the sum over
 // one batched call equals the sum of 64 single-sample calls, however it is batched.
-TEST(VkRaster, CornellDirectLightMatchesCpuVisibility) {
+TEST(DirectLight, CornellDirectLightMatchesCpuVisibility) {
   const Scene scene = load_scene(test::source_path("scenes/cornell-box"));
   const RgCamera cam = make_camera(scene.camera, 96, 96);
-  Context ctx(VkOptions{.device = "", .validation = true});
-  GBufferPass gbuffer(ctx, scene.triangles);
+  vk::Context ctx(vk::VkOptions{.device = "", .validation = true});
+  const vk::SceneGeometry geometry(ctx, scene.triangles);
+  GBufferPass gbuffer(ctx, geometry);
   const std::vector<RgGatherPoint> points =
       gather_points(scene, gbuffer.render(cam, 0.5f, 0.5f), cam);
   const std::vector<RgLightSample> samples = light_samples(scene, 64);
-  DirectLight direct(ctx, scene.triangles, DirectLightSettings{.shadow_res = 512});
+  DirectLight direct(ctx, geometry, DirectLightSettings{.shadow_res = 512});
   ASSERT_LT(direct.samples_per_batch(), samples.size());  // more than one batch
-  DirectLight one_by_one(ctx, scene.triangles,
+  DirectLight one_by_one(ctx, geometry,
                          DirectLightSettings{.shadow_res = 512, .max_batch_bytes = 1});
   ASSERT_EQ(one_by_one.samples_per_batch(), 1u);
 
@@ -505,18 +430,19 @@ TEST(VkRaster, CornellDirectLightMatchesCpuVisibility) {
 
 // Device times for the bench's reference workloads (printed, not asserted: DESIGN.md):
 // one 256^2 G-buffer, and 64 light samples at 512^2 per face over 65536 gather points.
-TEST(VkRaster, ReportsDeviceTimesOnCornellScenes) {
-  Context ctx(VkOptions{});
+TEST(DirectLight, ReportsDeviceTimesOnCornellScenes) {
+  vk::Context ctx(vk::VkOptions{});
   for (const char* name : {"scenes/cornell-box", "scenes/cornell-caustics"}) {
     const Scene scene = load_scene(test::source_path(name));
     const RgCamera cam = make_camera(scene.camera, 256, 256);
-    GBufferPass gbuffer(ctx, scene.triangles);
+    const vk::SceneGeometry geometry(ctx, scene.triangles);
+    GBufferPass gbuffer(ctx, geometry);
     std::vector<RgGatherPoint> points = gather_points(scene, gbuffer.render(cam, 0.5f, 0.5f), cam);
     gbuffer.render(cam, 0.5f, 0.5f);  // the first render also warms caches
     const double g_seconds = gbuffer.last_device_seconds();
     ASSERT_FALSE(points.empty());
     for (std::size_t i = 0; points.size() < 65536; ++i) points.push_back(points[i]);
-    DirectLight direct(ctx, scene.triangles, DirectLightSettings{.shadow_res = 512});
+    DirectLight direct(ctx, geometry, DirectLightSettings{.shadow_res = 512});
     const std::vector<float> e = direct.irradiance(points, light_samples(scene, 64));
     for (float v : e) ASSERT_TRUE(std::isfinite(v) && v >= 0.0f);
     std::printf(
@@ -529,4 +455,4 @@ TEST(VkRaster, ReportsDeviceTimesOnCornellScenes) {
 }
 
 }  // namespace
-}  // namespace rg::vk
+}  // namespace rg

@@ -1,5 +1,5 @@
-// The rasterized final gather (host/stages/gather/final_gather.h) against what it must compute: the
-// analytic furnace (a closed box of uniform radiance gives a E0 at every point, up to
+// The rasterized final gather (host/stages/gather/final_gather.h) against what it must
+// compute: the analytic furnace (a closed box of uniform radiance gives a E0 at every point, up to
 // the direction set's quadrature), brute-force CPU ray casting per (point, direction)
 // on the Cornell box, depth peeling against fragment lists on both Cornell scenes, and
 // a node-buffer overflow that must change nothing. Every test also asserts that the
@@ -24,8 +24,9 @@
 #include "host/stages/primary/gbuffer_pass.h"
 #include "tests/test_scenes.h"
 #include "vk/context.h"
+#include "vk/scene_geometry.h"
 
-namespace rg::vk {
+namespace rg {
 namespace {
 
 using namespace rg::test;
@@ -40,7 +41,12 @@ D3 normalized(D3 a) {
   return mul(a, 1.0 / std::sqrt(dot(a, a)));
 }
 const char* name_of(GatherMethod m) {
-  return m == GatherMethod::peel ? "peel" : "lists";
+  return gather_method_name(m);
+}
+
+// The gather's view of a lattice and per-triangle albedo.
+GatherShading shading_of(const IrradianceLattice& L, const std::vector<float>& albedo) {
+  return {albedo, L.tri_first, L.tri_level, L.tri_back_first, L.irradiance};
 }
 
 // Spherical Fibonacci directions (uniform over the sphere), each with its own texel
@@ -161,20 +167,22 @@ std::vector<RgGatherPoint> random_points(const SceneSetup& s, std::size_t count,
 // Gather points as cl/gather_points.cl makes them for directly seen diffuse surfaces:
 // the G-buffer's hit, pos = v0 + b1 e1 + b2 e2, the geometric normal turned toward the
 // camera ray; `jitters` sub-pixel samples per pixel.
-std::vector<RgGatherPoint> camera_points(Context& ctx, const SceneSetup& s, int res, int jitters) {
+std::vector<RgGatherPoint> camera_points(vk::Context& ctx, const SceneSetup& s, int res,
+                                         int jitters) {
   const std::vector<RgTriangle>& tris = s.scene.triangles;
   const RgCamera cam = make_camera(s.scene.camera, res, res);
-  GBufferPass pass(ctx, tris);
+  const vk::SceneGeometry geometry(ctx, tris);
+  GBufferPass pass(ctx, geometry);
   std::vector<RgGatherPoint> out;
   for (int k = 0; k < jitters; ++k) {
     const float jx = static_cast<float>((k % 2 + 0.5) / 2.0);
     const float jy = static_cast<float>((k / 2 % 2 + 0.5) / 2.0);
-    const std::vector<GBufferTexel> texels =
+    const std::vector<RgPrimaryHit> texels =
         pass.render(cam, jitters == 1 ? 0.5f : jx, jitters == 1 ? 0.5f : jy);
     for (int py = 0; py < res; ++py)
       for (int px = 0; px < res; ++px) {
-        const GBufferTexel& tx = texels[static_cast<std::size_t>(py * res + px)];
-        if (tx.triangle == GBufferTexel::kNone || !s.diffuse[tx.triangle]) continue;
+        const RgPrimaryHit& tx = texels[static_cast<std::size_t>(py * res + px)];
+        if (tx.triangle == RG_NO_TRIANGLE || !s.diffuse[tx.triangle]) continue;
         const RgTriangle& t = tris[tx.triangle];
         const D3 v0 = d3(t.v0), e1 = sub(d3(t.v1), v0), e2 = sub(d3(t.v2), v0);
         const D3 pos = add(v0, add(mul(e1, tx.b1), mul(e2, tx.b2)));
@@ -209,7 +217,7 @@ std::pair<double, double> rel_mse(const std::vector<float>& x, const std::vector
 // some wall's front face, so the gather must reproduce a E0 Q(n) to float rounding
 // (1e-5), and Q(n) itself is within 1e-3 of 1 for D = 256 and 1e-4 for D = 1024.
 // Some points lie within 0.0005 .. 0.04 (0.04 .. 3 texels) of an edge or a corner.
-TEST(VkGather, FurnaceGivesAlbedoTimesIrradiance) {
+TEST(FinalGather, FurnaceGivesAlbedoTimesIrradiance) {
   const test::MemoryFiles files = test::furnace_scene("", 8, 1);
   SceneSetup s = setup_of(load_scene_from(files, "f/scene.json"));
   const std::vector<RgTriangle>& tris = s.scene.triangles;
@@ -228,9 +236,11 @@ TEST(VkGather, FurnaceGivesAlbedoTimesIrradiance) {
     points.push_back(point_at({-1.0 + e, -1.0, -1.0 + 2 * e}, {0, 1, 0}));
     points.push_back(point_at({1.0, 0.3 - e, 1.0 - e}, {-1, 0, 0}));
   }
-  Context ctx(VkOptions{.device = "", .validation = true});
+  vk::Context ctx(vk::VkOptions{.device = "", .validation = true});
+  const vk::SceneGeometry geometry(ctx, tris);
   for (GatherMethod method : {GatherMethod::lists, GatherMethod::peel}) {
-    FinalGather gather(ctx, tris, lattice, s.albedo, FinalGatherSettings{.method = method});
+    FinalGather gather(ctx, geometry, shading_of(lattice, s.albedo),
+                       FinalGatherSettings{.method = method});
     for (uint32_t d : {256u, 1024u}) {
       const std::vector<GatherDirection> dirs = fibonacci_directions(d);
       const std::vector<float> e = gather.irradiance(points, dirs);
@@ -271,7 +281,7 @@ TEST(VkGather, FurnaceGivesAlbedoTimesIrradiance) {
 // silhouette or edge within two texels (the reach of x's texel and of the fallback texels next to
 // it, gather_resolve.comp). Clean pairs must agree to 1e-3 relative; all but 1% of all pairs must
 // agree.
-TEST(VkGather, MatchesCpuRayCastOnCornellBox) {
+TEST(FinalGather, MatchesCpuRayCastOnCornellBox) {
   const SceneSetup s = setup_of(load_scene(test::source_path("scenes/cornell-box")));
   const std::vector<RgTriangle>& tris = s.scene.triangles;
   const double scale = 556.0;
@@ -279,9 +289,11 @@ TEST(VkGather, MatchesCpuRayCastOnCornellBox) {
       synthetic_lattice(tris, s.diffuse, 40.0f, [&](D3 p) { return smooth_field(p, scale); });
   const std::vector<RgGatherPoint> points = random_points(s, 200, 11);
   const std::vector<GatherDirection> dirs = fibonacci_directions(64);
-  Context ctx(VkOptions{.device = "", .validation = true});
+  vk::Context ctx(vk::VkOptions{.device = "", .validation = true});
+  const vk::SceneGeometry geometry(ctx, tris);
   for (GatherMethod method : {GatherMethod::lists, GatherMethod::peel}) {
-    FinalGather gather(ctx, tris, lattice, s.albedo, FinalGatherSettings{.method = method});
+    FinalGather gather(ctx, geometry, shading_of(lattice, s.albedo),
+                       FinalGatherSettings{.method = method});
     const double offset = gather.normal_offset();
     const double texel = 2.0 * gather.radius() / (256 - 1);
     int pairs = 0, clean = 0, clean_bad = 0, bad = 0, lit = 0;
@@ -353,9 +365,9 @@ TEST(VkGather, MatchesCpuRayCastOnCornellBox) {
 // scenes (G-buffer, one point per pixel sample), with a smooth lattice, relMSE < 1e-4
 // between them (they are identical but at exact ties). RASTERGI_GATHER_BENCH=1 runs
 // the full size (256 x 256 x 4 points, D = 256) and prints the timings.
-TEST(VkGather, PeelAndListsAgreeOnCornellScenes) {
+TEST(FinalGather, PeelAndListsAgreeOnCornellScenes) {
   const bool bench = std::getenv("RASTERGI_GATHER_BENCH") != nullptr;
-  Context ctx(VkOptions{.device = "", .validation = true});
+  vk::Context ctx(vk::VkOptions{.device = "", .validation = true});
   for (const char* name : {"cornell-box", "cornell-caustics"}) {
     const SceneSetup s = setup_of(load_scene(test::source_path(std::string("scenes/") + name)));
     const std::vector<RgTriangle>& tris = s.scene.triangles;
@@ -367,9 +379,11 @@ TEST(VkGather, PeelAndListsAgreeOnCornellScenes) {
     const std::vector<RgGatherPoint> points =
         camera_points(ctx, s, bench ? 256 : 128, bench ? 4 : 1);
     const std::vector<GatherDirection> dirs = fibonacci_directions(bench ? 256 : 32);
+    const vk::SceneGeometry geometry(ctx, tris);
     std::vector<float> results[2];
     for (GatherMethod method : {GatherMethod::lists, GatherMethod::peel}) {
-      FinalGather gather(ctx, tris, lattice, s.albedo, FinalGatherSettings{.method = method});
+      FinalGather gather(ctx, geometry, shading_of(lattice, s.albedo),
+                         FinalGatherSettings{.method = method});
       results[method == GatherMethod::peel] = gather.irradiance(points, dirs);
       std::printf(
           "%s, %s: %zu triangles, %zu points, D=%zu, res 256: %.3f s device, peak %.1f MiB, "
@@ -393,18 +407,19 @@ TEST(VkGather, PeelAndListsAgreeOnCornellScenes) {
 // (d) A node buffer far too small for one direction: every batch overflows, is detected
 // and rerun (fewer directions, then a larger buffer), and the result is the normal
 // run's, bit for bit (both add the directions in the same order).
-TEST(VkGather, ListOverflowIsDetectedAndRerun) {
+TEST(FinalGather, ListOverflowIsDetectedAndRerun) {
   const SceneSetup s = setup_of(load_scene(test::source_path("scenes/cornell-box")));
   const std::vector<RgTriangle>& tris = s.scene.triangles;
   const IrradianceLattice lattice =
       synthetic_lattice(tris, s.diffuse, 40.0f, [&](D3 p) { return smooth_field(p, 556.0); });
-  Context ctx(VkOptions{.device = "", .validation = true});
+  vk::Context ctx(vk::VkOptions{.device = "", .validation = true});
+  const vk::SceneGeometry geometry(ctx, tris);
   const std::vector<RgGatherPoint> points = camera_points(ctx, s, 64, 1);
   const std::vector<GatherDirection> dirs = fibonacci_directions(24);
-  FinalGather normal(ctx, tris, lattice, s.albedo, FinalGatherSettings{.res = 128});
+  FinalGather normal(ctx, geometry, shading_of(lattice, s.albedo), FinalGatherSettings{.res = 128});
   const std::vector<float> want = normal.irradiance(points, dirs);
   EXPECT_EQ(normal.last_overflows(), 0u);
-  FinalGather tiny(ctx, tris, lattice, s.albedo,
+  FinalGather tiny(ctx, geometry, shading_of(lattice, s.albedo),
                    FinalGatherSettings{.res = 128, .max_list_bytes = 8 * 1000});
   uint32_t reported = 0;
   const std::vector<float> got = tiny.irradiance(points, dirs, [&](uint32_t done, uint32_t total) {
@@ -425,4 +440,4 @@ TEST(VkGather, ListOverflowIsDetectedAndRerun) {
 }
 
 }  // namespace
-}  // namespace rg::vk
+}  // namespace rg
