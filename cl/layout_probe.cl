@@ -1,5 +1,5 @@
 /* Reports sizeof of every shared struct as the device compiler sees it, so a test can
- * compare with the host's static_asserts (tests/reference_test.cpp). */
+ * compare with the host's static_asserts (tests/cl_context_test.cpp). */
 #include "photon_types.h"
 #include "shared_types.h"
 

@@ -1,7 +1,8 @@
 /* Structs shared by the host (C++) and the OpenCL C kernels. Both sides include this
  * one file so the layouts cannot drift: scalars and 4-wide arrays only (no float3 in
  * buffers), padding spelled out, sizes asserted on the host and reported by a probe
- * kernel on the device (tests/cl_layout_test.cpp). */
+ * kernel on the device (tests/cl_context_test.cpp); the shaders declare the ones they
+ * read once, in vk/shaders/shared_types.glsl (tests/vk_device_test.cpp). */
 #ifndef RASTERGI_SHARED_TYPES_H
 #define RASTERGI_SHARED_TYPES_H
 

@@ -1,7 +1,7 @@
-// The bench harness: the Pareto front and time-to-error against brute force and a
-// known power law, the trace's overlap arithmetic, and the binary's outputs: a valid
-// Chrome trace with a slice for every stage, a CSV row per stage, and sweep errors
-// that equal `rastergi compare` on the images the sweep wrote.
+// The bench harness (bench/harness/): the summaries, the plot's refusals, and the
+// binary's outputs: a valid Chrome trace with a slice for every stage, a CSV row per
+// stage, sweep errors that equal `rastergi compare` on the images the sweep wrote; the
+// scaling exponent of a power law.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -74,66 +74,6 @@ fs::path fresh_dir(const std::string& name) {
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
-}
-
-TEST(Pareto, FrontEqualsBruteForceOnRandomPoints) {
-  std::mt19937 rng(3);
-  for (int trial = 0; trial < 50; ++trial) {
-    std::vector<rg::CostError> p;
-    std::uniform_int_distribution<int> coarse(1, 8);  // coarse values make ties common
-    const int n = 1 + trial % 20;
-    for (int i = 0; i < n; ++i) p.push_back({double(coarse(rng)), double(coarse(rng))});
-    std::set<std::size_t> brute;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      bool beaten = false;
-      for (std::size_t j = 0; j < p.size(); ++j) {
-        const bool no_worse = p[j].seconds <= p[i].seconds && p[j].error <= p[i].error;
-        const bool better = p[j].seconds < p[i].seconds || p[j].error < p[i].error;
-        // An exact twin beats the later copy, so that one of them stays.
-        beaten |= j != i && no_worse && (better || j < i);
-      }
-      if (!beaten) brute.insert(i);
-    }
-    const std::vector<std::size_t> front = rg::pareto_front(p);
-    EXPECT_EQ(std::set<std::size_t>(front.begin(), front.end()), brute) << "trial " << trial;
-    for (std::size_t k = 1; k < front.size(); ++k) {
-      EXPECT_GT(p[front[k]].seconds, p[front[k - 1]].seconds);
-      EXPECT_LT(p[front[k]].error, p[front[k - 1]].error);
-    }
-  }
-}
-
-TEST(Pareto, TimeToErrorIsExactOnAPowerLaw) {
-  // error = 0.3 / t^0.8 at t = 1, 2, 4, ..., 64.
-  std::vector<rg::CostError> f;
-  for (double t = 1; t <= 64; t *= 2) f.push_back({t, 0.3 * std::pow(t, -0.8)});
-  for (double t : {1.5, 3.0, 10.0, 33.0}) {
-    const rg::Reach r = rg::time_to_error(f, 0.3 * std::pow(t, -0.8));
-    ASSERT_TRUE(r.reached);
-    EXPECT_FALSE(r.at_first);
-    EXPECT_NEAR(r.seconds, t, 1e-9 * t);
-  }
-  const rg::Reach first = rg::time_to_error(f, 1.0);
-  EXPECT_TRUE(first.reached && first.at_first);
-  EXPECT_EQ(first.seconds, 1.0);
-  EXPECT_FALSE(rg::time_to_error(f, 1e-4).reached);
-}
-
-TEST(Trace, OverlapOfIntervalUnions) {
-  using rg::trace::Kind;
-  std::vector<rg::trace::Slice> s = {{Kind::opencl, "q", "a", 0, 10},
-                                     {Kind::opencl, "q", "b", 5, 10},   // union [0, 15]
-                                     {Kind::opencl, "q", "c", 20, 5},   // [20, 25]
-                                     {Kind::vulkan, "v", "x", 12, 10},  // [12, 22]
-                                     {Kind::host, "main", "h", 0, 100}};
-  const rg::trace::Overlap o = rg::trace::overlap(s, Kind::opencl, Kind::vulkan);
-  EXPECT_NEAR(o.a_seconds, 20e-6, 1e-15);
-  EXPECT_NEAR(o.b_seconds, 10e-6, 1e-15);
-  EXPECT_NEAR(o.both_seconds, 5e-6, 1e-15);  // [12, 15] and [20, 22]
-  const nlohmann::json j = nlohmann::json::parse(rg::trace::chrome_json(s));
-  int slices = 0;
-  for (const auto& e : j.at("traceEvents")) slices += e.at("ph") == "X";
-  EXPECT_EQ(slices, 5);
 }
 
 TEST(Bench, SummaryIsMedianMinMax) {
@@ -273,10 +213,6 @@ TEST(Bench, SweepErrorsMatchCompare) {
   EXPECT_EQ(flagged, want);
 }
 
-}  // namespace
-
-namespace {
-
 TEST(Scaling, LogLogSlopeOfAPowerLaw) {
   std::vector<double> x, y;
   for (double v : {1e3, 1e4, 1e5, 1e6}) {
@@ -289,30 +225,5 @@ TEST(Scaling, LogLogSlopeOfAPowerLaw) {
 }
 
 // The generated sphere: about the asked count, closed (every edge in two triangles,
-// once each way) and wound outward, so the room's image does not depend on it.
-TEST(Scaling, TessellatedRoomIsAClosedOutwardSphere) {
-  for (unsigned want : {8u, 1000u, 100000u}) {
-    const rg::Scene s = rg::tessellated_room(want);
-    const rg::Scene room = rg::load_default_scene();
-    const std::size_t n = s.triangles.size() - room.triangles.size();
-    EXPECT_NEAR(double(n), double(want), 0.05 * want + 8) << want;
-    std::map<std::pair<std::array<float, 3>, std::array<float, 3>>, int> edges;
-    const glm::vec3 c(420, 80, 130);
-    for (std::size_t t = room.triangles.size(); t < s.triangles.size(); ++t) {
-      const RgTriangle& tr = s.triangles[t];
-      const std::array<float, 3> v[3] = {{tr.v0[0], tr.v0[1], tr.v0[2]},
-                                         {tr.v1[0], tr.v1[1], tr.v1[2]},
-                                         {tr.v2[0], tr.v2[1], tr.v2[2]}};
-      for (int e = 0; e < 3; ++e) ++edges[{v[e], v[(e + 1) % 3]}];
-      const glm::vec3 a(v[0][0], v[0][1], v[0][2]), b(v[1][0], v[1][1], v[1][2]),
-          d(v[2][0], v[2][1], v[2][2]);
-      EXPECT_GT(glm::dot(glm::cross(b - a, d - a), (a + b + d) / 3.0f - c), 0.0f) << t;
-    }
-    for (const auto& [e, count] : edges) {
-      EXPECT_EQ(count, 1);
-      EXPECT_EQ(edges.count({e.second, e.first}), 1u) << "open edge";
-    }
-  }
-}
 
 }  // namespace

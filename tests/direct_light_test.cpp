@@ -357,17 +357,8 @@ bool blocked(const std::vector<RgTriangle>& tris, D3 a, D3 b) {
     const D3 n = cross(e1, e2);
     const double tol = 1e-6 * len * std::sqrt(dot(n, n));
     if (std::abs(dot(n, sub(a, v0))) <= tol || std::abs(dot(n, sub(b, v0))) <= tol) continue;
-    const D3 p = cross(d, e2);
-    const double det = dot(e1, p);
-    if (det == 0.0) continue;
-    const D3 s = sub(a, v0);
-    const double b1 = dot(s, p) / det;
-    if (b1 < 0.0 || b1 > 1.0) continue;
-    const D3 q = cross(s, e1);
-    const double b2 = dot(d, q) / det;
-    if (b2 < 0.0 || b1 + b2 > 1.0) continue;
-    const double t = dot(e2, q) / det;
-    if (t > 0.0 && t < 1.0) return true;
+    const std::optional<CpuHit> h = ray_triangle(tr, a, d);
+    if (h && h->t > 0.0 && h->t < 1.0) return true;
   }
   return false;
 }

@@ -1,4 +1,4 @@
-// RMSE/relMSE against hand-computed values, and the EXR/PNG round trip.
+// RMSE and relMSE (host/base/metrics.h) against hand-computed values.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -24,38 +24,6 @@ TEST(Metrics, MatchHandComputedValues) {
   EXPECT_NEAR(e.relmse, (d * d / 1.01 + 0.01 / 0.01) / 6.0, 1e-7);
   EXPECT_EQ(compare_images(b, b).relmse, 0.0);
   EXPECT_THROW(compare_images(a, Image(1, 1)), Error);
-}
-
-TEST(Image, ExrRoundTripIsExactAndKeepsMetadata) {
-  Image img(5, 3);
-  for (std::size_t i = 0; i < img.rgb.size(); ++i) img.rgb[i] = 0.001f * float(i * i) + 1e-7f;
-  auto dir = std::filesystem::temp_directory_path() / "rastergi_image_test";
-  std::filesystem::create_directories(dir);
-  std::string path = (dir / "x.exr").string();
-  write_exr(path, img, {{"spp", "42"}});
-  Metadata meta;
-  Image back = read_image(path, &meta);
-  EXPECT_EQ(back.width, 5);
-  EXPECT_EQ(back.height, 3);
-  EXPECT_EQ(back.rgb, img.rgb);  // float EXR: bit exact
-  EXPECT_EQ(meta["spp"], "42");
-  write_png((dir / "x.png").string(), img);
-  EXPECT_EQ(read_image((dir / "x.png").string()).width, 5);
-  // No partial file is left behind.
-  for (auto& f : std::filesystem::directory_iterator(dir))
-    EXPECT_EQ(f.path().filename().string().find(".partial"), std::string::npos);
-  std::filesystem::remove_all(dir);
-}
-
-TEST(Image, DownsampleAveragesBlocks) {
-  Image img(4, 2);
-  for (int x = 0; x < 4; ++x)
-    for (int y = 0; y < 2; ++y) img.at(x, y)[0] = float(x + 4 * y);
-  Image d = downsample(img, 2);
-  EXPECT_EQ(d.width, 2);
-  EXPECT_FLOAT_EQ(d.at(0, 0)[0], (0 + 1 + 4 + 5) / 4.0f);
-  EXPECT_FLOAT_EQ(d.at(1, 0)[0], (2 + 3 + 6 + 7) / 4.0f);
-  EXPECT_THROW(downsample(img, 3), Error);
 }
 
 }  // namespace

@@ -90,7 +90,7 @@ void expect_emitted_matches(const Image& x, const Image& ref, double whole_bound
 Image provisional_indirect(const Scene& s, const RenderResult& r) {
   ClContext cl;
   ClScene cs(cl, s);
-  PhotonMaps maps = trace_photon_maps(cl, cs, s, RenderOptions().photons);
+  PhotonMaps maps = trace_photon_maps(cl, cs, s, RenderOptions().photons, RenderOptions().seed);
   std::vector<RgPhoton> sub;
   for (const RgPhoton& p : maps.global)
     if (p.prev == RG_PREV_DIFFUSE) sub.push_back(p);

@@ -62,21 +62,26 @@ MemoryFiles furnace_scene(const std::string& inner, int res, int spp) {
   return m;
 }
 
+std::optional<CpuHit> ray_triangle(const RgTriangle& tri, D3 o, D3 d) {
+  const D3 v0 = d3(tri.v0), e1 = sub(d3(tri.v1), v0), e2 = sub(d3(tri.v2), v0);
+  const D3 p = cross(d, e2);
+  const double det = dot(e1, p);
+  if (det == 0.0) return std::nullopt;
+  const D3 s = sub(o, v0);
+  const double b1 = dot(s, p) / det;
+  if (b1 < 0.0 || b1 > 1.0) return std::nullopt;
+  const D3 q = cross(s, e1);
+  const double b2 = dot(d, q) / det;
+  if (b2 < 0.0 || b1 + b2 > 1.0) return std::nullopt;
+  return CpuHit{-1, dot(e2, q) / det, b1, b2};
+}
+
 CpuHit cpu_cast(const std::vector<RgTriangle>& tris, D3 o, D3 d) {
   CpuHit best;
   for (std::size_t i = 0; i < tris.size(); ++i) {
-    const D3 v0 = d3(tris[i].v0), e1 = sub(d3(tris[i].v1), v0), e2 = sub(d3(tris[i].v2), v0);
-    const D3 p = cross(d, e2);
-    const double det = dot(e1, p);
-    if (det == 0.0) continue;
-    const D3 s = sub(o, v0);
-    const double b1 = dot(s, p) / det;
-    if (b1 < 0.0 || b1 > 1.0) continue;
-    const D3 q = cross(s, e1);
-    const double b2 = dot(d, q) / det;
-    if (b2 < 0.0 || b1 + b2 > 1.0) continue;
-    const double t = dot(e2, q) / det;
-    if (t > 0.0 && (best.t < 0.0 || t < best.t)) best = {static_cast<int>(i), t, b1, b2};
+    const std::optional<CpuHit> h = ray_triangle(tris[i], o, d);
+    if (h && h->t > 0.0 && (best.t < 0.0 || h->t < best.t))
+      best = {static_cast<int>(i), h->t, h->b1, h->b2};
   }
   return best;
 }
@@ -89,6 +94,12 @@ std::string joined(const std::vector<std::string>& lines) {
 
 std::string source_path(const std::string& rel) {
   return std::string(RASTERGI_SOURCE_DIR) + "/" + rel;
+}
+
+Scene furnace_box(const std::string& mtl) {
+  MemoryFiles f = furnace_scene("", 16, 1);
+  f.files["f/f.mtl"] = mtl;
+  return load_scene_from(f, "f/scene.json");
 }
 
 RenderResult render_checked(const Scene& s, const RenderOptions& o) {

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,9 @@ namespace rg::test {
 // 1 everywhere, analytically), optionally with a small octahedron of `inner` material
 // ("mirror" or "glass") at the centre. Camera inside, `res` x `res`.
 MemoryFiles furnace_scene(const std::string& inner, int res, int spp);
+
+// The furnace box at 16x16 with `mtl` for its walls' material library.
+Scene furnace_box(const std::string& mtl);
 
 // A render with validation on that also checks what every render must hold: no
 // validation message, no NaN, Inf or negative value in any term (gtest failures).
@@ -44,6 +48,11 @@ struct CpuHit {
   int triangle = -1;  // index into the triangles, or -1 for a miss
   double t = -1.0, b1 = 0.0, b2 = 0.0;
 };
+
+// Moller-Trumbore in double, both faces, edges inclusive: the ray o + t d meets `tri`
+// at t with barycentrics (b1, b2) of v1 and v2; t may be any sign. Empty: parallel or
+// outside.
+std::optional<CpuHit> ray_triangle(const RgTriangle& tri, D3 o, D3 d);
 
 // Closest hit over all triangles, both faces, t > 0, Moller-Trumbore in double: with
 // float vertices the double arithmetic decides each edge far more finely than a

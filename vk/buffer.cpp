@@ -26,18 +26,11 @@ Buffer::Buffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, bool h
 
   VkMemoryRequirements req{};
   vkGetBufferMemoryRequirements(device, buffer, &req);
-  const VkMemoryPropertyFlags flags =
-      host_visible ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
-                   : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
-  VkMemoryAllocateInfo alloc{};
-  alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
-  alloc.allocationSize = req.size;
-  alloc.memoryTypeIndex = ctx.find_memory_type(req.memoryTypeBits, flags);
-  VkDeviceMemory memory = VK_NULL_HANDLE;
-  VK_CHECK(vkAllocateMemory(device, &alloc, nullptr, &memory));
-  memory_ = Unique<VkDeviceMemory>(device, memory, vkFreeMemory);
-  VK_CHECK(vkBindBufferMemory(device, buffer, memory, 0));
-  if (host_visible) VK_CHECK(vkMapMemory(device, memory, 0, VK_WHOLE_SIZE, 0, &mapped_));
+  memory_ = ctx.allocate_memory(
+      req, host_visible ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
+                        : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  VK_CHECK(vkBindBufferMemory(device, buffer, memory_.get(), 0));
+  if (host_visible) VK_CHECK(vkMapMemory(device, memory_.get(), 0, VK_WHOLE_SIZE, 0, &mapped_));
 }
 
 Buffer::Buffer(Buffer&& other) noexcept

@@ -320,6 +320,17 @@ void Context::create_device() {
   }
 }
 
+Unique<VkDeviceMemory> Context::allocate_memory(const VkMemoryRequirements& req,
+                                                VkMemoryPropertyFlags flags) const {
+  VkMemoryAllocateInfo alloc{};
+  alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
+  alloc.allocationSize = req.size;
+  alloc.memoryTypeIndex = find_memory_type(req.memoryTypeBits, flags);
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  VK_CHECK(vkAllocateMemory(device_, &alloc, nullptr, &memory));
+  return Unique<VkDeviceMemory>(device_, memory, vkFreeMemory);
+}
+
 uint32_t Context::find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags flags) const {
   for (uint32_t i = 0; i < memory_properties_.memoryTypeCount; ++i)
     if ((type_bits & (1u << i)) &&

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "vk/unique.h"
+
 namespace rg::vk {
 
 struct VkOptions {
@@ -43,6 +45,9 @@ class Context {
 
   // A memory type index allowed by `type_bits` with all of `flags`; throws if none.
   uint32_t find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags flags) const;
+  // Memory for one buffer or image with requirements `req`, of a type with `flags`.
+  Unique<VkDeviceMemory> allocate_memory(const VkMemoryRequirements& req,
+                                         VkMemoryPropertyFlags flags) const;
 
   // Records into a fresh command buffer, submits it and waits for it to finish. Ends
   // with a barrier that makes every device write visible to the host, so results can

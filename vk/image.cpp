@@ -37,15 +37,8 @@ Image::Image(Context& ctx, VkFormat format, uint32_t width, uint32_t height, uin
 
   VkMemoryRequirements req{};
   vkGetImageMemoryRequirements(device, image, &req);
-  VkMemoryAllocateInfo alloc{};
-  alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
-  alloc.allocationSize = req.size;
-  alloc.memoryTypeIndex =
-      ctx.find_memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-  VkDeviceMemory memory = VK_NULL_HANDLE;
-  VK_CHECK(vkAllocateMemory(device, &alloc, nullptr, &memory));
-  memory_ = Unique<VkDeviceMemory>(device, memory, vkFreeMemory);
-  VK_CHECK(vkBindImageMemory(device, image, memory, 0));
+  memory_ = ctx.allocate_memory(req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  VK_CHECK(vkBindImageMemory(device, image, memory_.get(), 0));
 
   auto make_view = [&](VkImageViewType type, uint32_t first, uint32_t count) {
     VkImageViewCreateInfo v{};
@@ -62,6 +55,20 @@ Image::Image(Context& ctx, VkFormat format, uint32_t width, uint32_t height, uin
   layer_views_.reserve(layers);
   for (uint32_t i = 0; i < layers; ++i)
     layer_views_.push_back(make_view(VK_IMAGE_VIEW_TYPE_2D, i, 1));
+}
+
+Unique<VkSampler> create_nearest_sampler(VkDevice device) {
+  VkSamplerCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO;
+  info.magFilter = VK_FILTER_NEAREST;
+  info.minFilter = VK_FILTER_NEAREST;
+  info.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+  info.addressModeU = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  info.addressModeV = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  info.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  VkSampler sampler = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateSampler(device, &info, nullptr, &sampler));
+  return Unique<VkSampler>(device, sampler, vkDestroySampler);
 }
 
 }  // namespace rg::vk

@@ -1,5 +1,5 @@
 // A device-local 2D image of one or more layers with its memory and views, released by
-// its destructor.
+// its destructor, and the sampler the passes read images through.
 #pragma once
 
 #include <vulkan/vulkan.h>
@@ -36,5 +36,8 @@ class Image {
   std::vector<Unique<VkImageView>> layer_views_;
   uint32_t width_ = 0, height_ = 0, layers_ = 0;
 };
+
+// A sampler that fetches the texel a coordinate falls in (nearest, no mips, clamped).
+Unique<VkSampler> create_nearest_sampler(VkDevice device);
 
 }  // namespace rg::vk

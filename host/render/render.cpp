@@ -1,29 +1,23 @@
 // The render's stages in order, each timed on the host and device clocks, and the
-// composite of the four terms.
+// composite of the four terms. Each stage function below only calls its stage and
+// hands the next one plain arrays; render() is the list of them.
 #include "host/render/render.h"
 
 #include <chrono>
-#include <exception>
-#include <filesystem>
-#include <fstream>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <numbers>
-#include <optional>
-#include <thread>
 
 #include "host/base/error.h"
-#include "host/base/output.h"
 #include "host/base/progress.h"
 #include "host/base/trace.h"
 #include "host/opencl/cl_scene.h"
+#include "host/render/stage_clock.h"
 #include "host/stages/direct/direct_light.h"
 #include "host/stages/direct/light_samples.h"
-#include "host/stages/gather/final_gather.h"
 #include "host/stages/gather/gather_directions.h"
-#include "host/stages/photons/irradiance_lattice.h"
-#include "host/stages/photons/photon_density.h"
+#include "host/stages/photons/photon_stage.h"
 #include "host/stages/primary/gbuffer_pass.h"
-#include "host/stages/primary/selective_aa.h"
 #include "vk/scene_geometry.h"
 
 namespace rg {
@@ -31,38 +25,120 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-class StageClock {
- public:
-  explicit StageClock(std::vector<StageTime>& out, bool verbose) : out_(out), verbose_(verbose) {}
-  void begin(const std::string& name) {
-    name_ = name;
-    if (verbose_) std::fprintf(stderr, "rastergi: %s ...\n", name.c_str());
-    t0_ = Clock::now();
-    scope_.emplace(name);
-  }
-  void end(double device_seconds) {
-    scope_.reset();
-    out_.push_back(
-        {name_, std::chrono::duration<double>(Clock::now() - t0_).count(), device_seconds});
-  }
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
- private:
-  std::vector<StageTime>& out_;
-  bool verbose_;
-  std::string name_;
-  Clock::time_point t0_;
-  std::optional<trace::Scope> scope_;
+// The camera samples and the first surface each one sees.
+struct Primary {
+  // The passes' sub-pixel positions and, after them in the same sequence, the extra
+  // samples of the pixels that alias: together a well-spread set in those pixels.
+  std::vector<float> jitter, extra_jitter;
+  std::vector<RgPrimaryHit> hits;       // per camera sample
+  std::vector<RgCameraSample> samples;  // the G-buffer's texels, then the extra ones
+  std::vector<std::uint8_t> aa_mask;
+  double device_seconds = 0.0;
 };
 
-std::vector<RgQuery> queries_of(const std::vector<RgGatherPoint>& pts) {
-  std::vector<RgQuery> q(pts.size());
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    for (int c = 0; c < 3; ++c) {
-      q[i].pos[c] = pts[i].pos[c];
-      q[i].normal[c] = pts[i].normal[c];
-    }
+// The photon stage's settings as the render runs it: the lattice the final gather reads
+// must fit one storage buffer of the Vulkan device (RGB floats).
+PhotonStageSettings photon_settings(const RenderOptions& o, const vk::Context& vk) {
+  PhotonStageSettings s = o.photons;
+  s.max_lattice_samples = vk.properties().limits.maxStorageBufferRange / (3 * sizeof(float));
+  return s;
+}
+
+// G-buffer: one pass a sub-pixel position.
+Primary gbuffer_stage(vk::Context& vk, const vk::SceneGeometry& geometry, const Scene& scene, int w,
+                      int h, const RenderOptions& o) {
+  Primary p;
+  const std::vector<float> all = pixel_jitter(o.spp + o.aa.extra, o.seed);
+  p.jitter.assign(all.begin(), all.begin() + 2 * o.spp);
+  p.extra_jitter.assign(all.begin() + 2 * o.spp, all.end());
+  GBufferPass gbuf(vk, geometry);
+  const RgCamera cam = make_camera(scene.camera, w, h);
+  p.hits.reserve(static_cast<std::size_t>(w) * h * o.spp);
+  for (unsigned s = 0; s < o.spp; ++s) {
+    const std::vector<RgPrimaryHit> t = gbuf.render(cam, p.jitter[2 * s], p.jitter[2 * s + 1]);
+    p.hits.insert(p.hits.end(), t.begin(), t.end());
+    p.device_seconds += gbuf.last_device_seconds();
   }
-  return q;
+  return p;
+}
+
+// Selective AA: the pixels the first pass shows aliasing get extra samples, whose first
+// hits come from OpenCL primary rays.
+double aa_stage(const ClContext& cl, const ClScene& cs, const Scene& scene, int w, int h,
+                const RenderOptions& o, Primary& p) {
+  p.aa_mask = discontinuity_mask(
+      scene, std::vector<RgPrimaryHit>(p.hits.begin(), p.hits.begin() + std::ptrdiff_t(w) * h), w,
+      h, o.aa);
+  p.samples = camera_samples(p.jitter, p.extra_jitter, p.aa_mask, w, h);
+  const std::vector<RgCameraSample> extra(p.samples.begin() + std::ptrdiff_t(p.hits.size()),
+                                          p.samples.end());
+  double seconds = 0.0;
+  const std::vector<RgPrimaryHit> hits = primary_hits(cl, cs, scene, extra, w, h, &seconds);
+  p.hits.insert(p.hits.end(), hits.begin(), hits.end());
+  return seconds;
+}
+
+// Caustics on a thread of their own with their own OpenCL context (so their own queue)
+// while Vulkan renders; with `serial`, when waited for, after the Vulkan passes.
+std::future<CausticEstimate> start_caustics(const ClContext& cl, const PhotonStage& photons,
+                                            const std::vector<RgGatherPoint>& points, bool serial,
+                                            StageTime& time) {
+  auto task = [&cl, &photons, &points, serial, &time] {
+    const auto t0 = Clock::now();
+    if (!serial) trace::set_thread_name("caustics");
+    trace::Scope scope("caustics");
+    CausticEstimate e;
+    if (photons.maps.has_caustic_map) {
+      const ClContext own(
+          ClOptions{std::to_string(cl.info().platform) + ":" + std::to_string(cl.info().device),
+                    "OpenCL queue (caustics)"});
+      e = caustic_irradiance(own, photons, points);
+    }
+    time = {"caustics", seconds_since(t0), e.device_seconds};
+    return e;
+  };
+  return std::async(serial ? std::launch::deferred : std::launch::async, task);
+}
+
+// Direct light: one shadow map a light sample.
+std::vector<float> direct_stage(vk::Context& vk, const vk::SceneGeometry& geometry,
+                                const Scene& scene, const SceneArrays& arrays,
+                                const std::vector<RgGatherPoint>& points, const RenderOptions& o,
+                                RenderResult& r, double& device_seconds) {
+  const std::vector<RgLightSample> ls = light_samples(scene, arrays, o.light_samples, o.seed);
+  r.light_samples = ls.size();
+  DirectLight direct(vk, geometry, DirectLightSettings{.shadow_res = o.shadow_res});
+  Progress bar("shadow maps", static_cast<double>(ls.size()), o.progress);
+  std::vector<float> e =
+      direct.irradiance(points, ls, [&](uint32_t done, uint32_t) { bar.update(done); });
+  bar.finish();
+  device_seconds = direct.last_device_seconds();
+  return e;
+}
+
+// The final gather over the lattice.
+std::vector<float> gather_stage(vk::Context& vk, const vk::SceneGeometry& geometry,
+                                const Scene& scene, const IrradianceLattice& lattice,
+                                const std::vector<RgGatherPoint>& points, const RenderOptions& o,
+                                RenderResult& r, double& device_seconds) {
+  const std::vector<float> albedo = scene.diffuse_albedo();
+  const GatherShading shading{albedo, lattice.tri_first, lattice.tri_level, lattice.tri_back_first,
+                              lattice.irradiance};
+  FinalGather gather(vk, geometry, shading,
+                     FinalGatherSettings{.res = o.gather_res, .method = o.gather_method});
+  const std::vector<GatherDirection> dirs = gather_directions(o.directions, o.seed);
+  Progress bar("final gather", static_cast<double>(dirs.size()), o.progress);
+  std::vector<float> e =
+      gather.irradiance(points, dirs, [&](uint32_t done, uint32_t) { bar.update(done); });
+  bar.finish();
+  r.gather_layers = gather.last_layers();
+  r.gather_peak_bytes = gather.last_peak_bytes();
+  device_seconds = gather.last_device_seconds();
+  return e;
 }
 
 // Adds weight * albedo / pi * E of every gather point to its pixel.
@@ -87,174 +163,62 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   RenderResult r;
   for (Image& t : r.terms) t = Image(w, h);
   StageClock clock(r.stages, o.progress);
+  double dev = 0.0;
 
   clock.begin("scene upload");
-  ClScene cs(cl, scene);
+  const ClScene cs(cl, scene);
   clock.end(0.0);
 
   clock.begin("photon maps");
-  PhotonSettings ps = o.photons;
-  ps.seed = o.seed;
-  PhotonMaps maps = trace_photon_maps(cl, cs, scene, ps);
-  r.global_photons = maps.global.size();
-  r.caustic_photons = maps.caustic.size();
-  clock.end(maps.global_stats.trace_seconds + maps.caustic_stats.trace_seconds);
+  const PhotonStageSettings ps = photon_settings(o, vk);
+  PhotonStage photons = trace_photons(cl, cs, scene, ps, o.seed);
+  r.global_photons = photons.maps.global.size();
+  r.caustic_photons = photons.maps.caustic.size();
+  clock.end(photons.maps.global_stats.trace_seconds + photons.maps.caustic_stats.trace_seconds);
 
   // What the final gather reads: the outgoing radiance albedo/pi * E of every diffuse
   // surface, E from the global map (every photon: light reaching a surface by any
   // path) precomputed on a lattice over the model.
   clock.begin("irradiance on the model");
-  IrradianceLattice lattice;
-  const DensityGeometry geometry = density_geometry(scene, cs.arrays, maps.back_lit);
-  {
-    PhotonDensity global_map(cl, maps.global, &geometry);
-    DensitySettings d;
-    d.k = o.k_irradiance;
-    d.max_radius = 0.05f * glm::length(scene.bounds_max() - scene.bounds_min());
-    LatticeSettings ls;
-    ls.spacing = o.irradiance_spacing;
-    ls.photons_per_sample = o.photons_per_sample;
-    ls.inset = kInsetRayEpsilons * cs.arrays.ray_epsilon;
-    // The final gather reads the whole lattice (RGB floats) through one storage buffer.
-    ls.max_samples = vk.properties().limits.maxStorageBufferRange / (3 * sizeof(float));
-    lattice = precompute_irradiance(scene, global_map, maps.global.size(), d, ls, maps.back_lit);
-  }
-  r.irradiance_samples = lattice.samples();
-  clock.end(lattice.seconds);
+  precompute_lattice(cl, cs, scene, ps, photons);
+  r.irradiance_samples = photons.lattice.samples();
+  clock.end(photons.lattice.seconds);
 
   clock.begin("G-buffer");
-  // The passes' sub-pixel positions and, after them in the same sequence, the extra
-  // samples of the pixels that alias: together a well-spread set in those pixels.
-  const std::vector<float> all_jitter = pixel_jitter(o.spp + o.aa.extra, o.seed);
-  const std::vector<float> jitter(all_jitter.begin(), all_jitter.begin() + 2 * o.spp);
-  const std::vector<float> extra_jitter(all_jitter.begin() + 2 * o.spp, all_jitter.end());
-  std::vector<RgPrimaryHit> texels;
-  double gbuf_dev = 0.0;
   const vk::SceneGeometry vk_scene(vk, scene.triangles);
-  {
-    GBufferPass gbuf(vk, vk_scene);
-    const RgCamera cam = make_camera(scene.camera, w, h);
-    texels.reserve(static_cast<std::size_t>(w) * h * o.spp);
-    for (unsigned s = 0; s < o.spp; ++s) {
-      const std::vector<RgPrimaryHit> t = gbuf.render(cam, jitter[2 * s], jitter[2 * s + 1]);
-      texels.insert(texels.end(), t.begin(), t.end());
-      gbuf_dev += gbuf.last_device_seconds();
-    }
-  }
-  clock.end(gbuf_dev);
+  Primary primary = gbuffer_stage(vk, vk_scene, scene, w, h, o);
+  clock.end(primary.device_seconds);
 
   clock.begin("selective AA");
-  const std::vector<std::uint8_t> mask = discontinuity_mask(
-      scene, std::vector<RgPrimaryHit>(texels.begin(), texels.begin() + std::ptrdiff_t(w) * h), w,
-      h, o.aa);
-  const std::vector<RgCameraSample> samples = camera_samples(jitter, extra_jitter, mask, w, h);
-  double aa_dev = 0.0;
-  {
-    const std::vector<RgCameraSample> extra(samples.begin() + std::ptrdiff_t(texels.size()),
-                                            samples.end());
-    const std::vector<RgPrimaryHit> hits = primary_hits(cl, cs, scene, extra, w, h, &aa_dev);
-    texels.insert(texels.end(), hits.begin(), hits.end());
-  }
-  for (std::uint8_t m : mask) r.aa_pixels += m;
-  r.aa_mask = mask;
-  clock.end(aa_dev);
+  dev = aa_stage(cl, cs, scene, w, h, o, primary);
+  for (std::uint8_t m : primary.aa_mask) r.aa_pixels += m;
+  r.aa_mask = primary.aa_mask;
+  clock.end(dev);
 
   clock.begin("gather points");
-  GatherSet gs = make_gather_points(cl, cs, scene, texels, samples, w, h, o.gather);
+  GatherSet gs = make_gather_points(cl, cs, scene, primary.hits, primary.samples, w, h, o.gather);
   r.terms[RG_TERM_EMITTED] = std::move(gs.emitted);
   r.gather_points = gs.points.size();
   clock.end(gs.count_seconds + gs.write_seconds);
-  const std::vector<RgQuery> queries = queries_of(gs.points);
 
-  // Caustics on their own thread and OpenCL context (so their own queue) while Vulkan
-  // renders the direct light; joined before the composite. --serial runs it after.
-  std::vector<float> caustic_e;
-  double caustic_dev = 0.0;
-  StageTime caustic_time{"caustics", 0.0, 0.0};
-  std::exception_ptr caustic_error;
-  auto caustics = [&] {
-    try {
-      const auto t0 = Clock::now();
-      if (!o.serial) trace::set_thread_name("caustics");
-      trace::Scope scope("caustics");
-      if (maps.has_caustic_map) {
-        ClContext ccl(
-            ClOptions{std::to_string(cl.info().platform) + ":" + std::to_string(cl.info().device),
-                      "OpenCL queue (caustics)"});
-        DensitySettings d;
-        d.k = o.k_caustic;
-        d.cone = true;
-        d.max_radius = 0.02f * glm::length(scene.bounds_max() - scene.bounds_min());
-        // The aimed photons and the global pass's caustic photons, each estimated on
-        // its own (photon_map.h says why) and summed.
-        for (const std::vector<RgPhoton>* set : {&maps.caustic, &maps.caustic_via_diffuse}) {
-          if (set->empty()) continue;
-          PhotonDensity caustic_map(ccl, *set, &geometry);
-          DensityResult e = caustic_map.estimate(queries, d);
-          if (caustic_e.empty()) caustic_e.assign(e.irradiance.size(), 0.0f);
-          for (std::size_t i = 0; i < caustic_e.size(); ++i) caustic_e[i] += e.irradiance[i];
-          caustic_dev += e.kernel_seconds;
-        }
-      }
-      caustic_time.host_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-      caustic_time.device_seconds = caustic_dev;
-    } catch (...) {
-      caustic_error = std::current_exception();
-    }
-  };
   const auto overlap_start = Clock::now();
-  std::thread caustic_thread;
-  if (!o.serial) caustic_thread = std::thread(caustics);
+  StageTime caustic_time;
+  std::future<CausticEstimate> caustics =
+      start_caustics(cl, photons, gs.points, o.serial, caustic_time);
 
   clock.begin("direct light (shadow maps)");
-  const std::vector<RgLightSample> ls = light_samples(scene, cs.arrays, o.light_samples, o.seed);
-  r.light_samples = ls.size();
-  {
-    DirectLightSettings dls;
-    dls.shadow_res = o.shadow_res;
-    DirectLight direct(vk, vk_scene, dls);
-    Progress bar("shadow maps", static_cast<double>(ls.size()), o.progress);
-    const std::vector<float> e =
-        direct.irradiance(gs.points, ls, [&](uint32_t done, uint32_t) { bar.update(done); });
-    bar.finish();
-    splat(r.terms[RG_TERM_DIRECT], gs.points, e);
-    clock.end(direct.last_device_seconds());
-  }
+  splat(r.terms[RG_TERM_DIRECT], gs.points,
+        direct_stage(vk, vk_scene, scene, cs.arrays, gs.points, o, r, dev));
+  clock.end(dev);
 
-  {
-    const char* method = o.gather_method == GatherMethod::lists ? "lists" : "peel";
-    clock.begin(std::string("final gather (") + method + ")");
-    std::vector<float> albedo(3 * scene.triangles.size(), 0.0f);
-    for (std::size_t t = 0; t < scene.triangles.size(); ++t) {
-      const RgMaterial& m = scene.materials[scene.tri_material[t]];
-      if (m.type == RG_MAT_DIFFUSE)
-        for (int c = 0; c < 3; ++c) albedo[3 * t + c] = m.color[c];
-    }
-    FinalGatherSettings fs;
-    fs.res = o.gather_res;
-    fs.method = o.gather_method;
-    const GatherShading shading{albedo, lattice.tri_first, lattice.tri_level,
-                                lattice.tri_back_first, lattice.irradiance};
-    FinalGather gather(vk, vk_scene, shading, fs);
-    const std::vector<GatherDirection> dirs = gather_directions(o.directions, o.seed);
-    Progress bar("final gather", static_cast<double>(dirs.size()), o.progress);
-    const std::vector<float> e =
-        gather.irradiance(gs.points, dirs, [&](uint32_t done, uint32_t) { bar.update(done); });
-    bar.finish();
-    splat(r.terms[RG_TERM_INDIRECT], gs.points, e);
-    r.gather_layers = gather.last_layers();
-    r.gather_peak_bytes = gather.last_peak_bytes();
-    clock.end(gather.last_device_seconds());
-  }
+  clock.begin(std::string("final gather (") + gather_method_name(o.gather_method) + ")");
+  splat(r.terms[RG_TERM_INDIRECT], gs.points,
+        gather_stage(vk, vk_scene, scene, photons.lattice, gs.points, o, r, dev));
+  clock.end(dev);
 
-  if (o.serial) {
-    caustics();
-  } else {
-    caustic_thread.join();
-  }
-  r.overlap_seconds = std::chrono::duration<double>(Clock::now() - overlap_start).count();
-  if (caustic_error) std::rethrow_exception(caustic_error);
-  if (!caustic_e.empty()) splat(r.terms[RG_TERM_CAUSTIC], gs.points, caustic_e);
+  const CausticEstimate caustic = caustics.get();  // runs it now with --serial; rethrows
+  r.overlap_seconds = seconds_since(overlap_start);
+  if (!caustic.irradiance.empty()) splat(r.terms[RG_TERM_CAUSTIC], gs.points, caustic.irradiance);
   r.stages.push_back(caustic_time);
 
   clock.begin("composite");
@@ -265,7 +229,7 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   for (float v : r.total.rgb)
     if (!std::isfinite(v)) throw Error("internal error: the render produced NaN or Inf");
   clock.end(0.0);
-  r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  r.seconds = seconds_since(start);
   return r;
 }
 
@@ -284,9 +248,13 @@ void write_render(const std::string& dir, const Scene& scene, const RenderResult
   j["photons"] = {{"global_emitted", o.photons.global_photons},
                   {"caustic_emitted", o.photons.caustic_photons},
                   {"global_stored", r.global_photons},
-                  {"caustic_stored", r.caustic_photons}};
+                  {"caustic_stored", r.caustic_photons},
+                  {"k", o.photons.k_global},
+                  {"caustic_k", o.photons.k_caustic},
+                  {"irradiance_count", o.photons.irradiance_count},
+                  {"irradiance_spacing", o.photons.lattice_spacing}};
   j["irradiance_samples"] = r.irradiance_samples;
-  j["final_gather"] = {{"method", o.gather_method == GatherMethod::lists ? "lists" : "peel"},
+  j["final_gather"] = {{"method", gather_method_name(o.gather_method)},
                        {"directions", o.directions},
                        {"resolution", o.gather_res},
                        {"layers", r.gather_layers},

@@ -6,16 +6,17 @@
 // meanwhile.
 #pragma once
 
-#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
+#include "cl/shared_types.h"
 #include "host/base/image.h"
 #include "host/base/output.h"
 #include "host/opencl/cl_context.h"
 #include "host/scene/scene.h"
 #include "host/stages/gather/final_gather.h"
-#include "host/stages/photons/photon_map.h"
+#include "host/stages/photons/photon_settings.h"
 #include "host/stages/primary/gather_points.h"
 #include "host/stages/primary/selective_aa.h"
 #include "vk/context.h"
@@ -27,17 +28,13 @@ struct RenderOptions {
   unsigned spp = 1;             // G-buffer passes (sub-pixel positions) per pixel
   unsigned light_samples = 64;  // relMSE of direct ~1e-4 on both Cornell scenes (note)
   unsigned shadow_res = 512;    // per cube face
-  PhotonSettings photons;       // global and caustic photon counts, seed
-  unsigned k_caustic = 64;
-  unsigned k_irradiance = 100;      // neighbours per irradiance sample on the model
-  float irradiance_spacing = 0.0f;  // 0: from the photon count
-  float photons_per_sample = 4.0f;  // the default spacing's photons per lattice sample
-  unsigned directions = 256;        // final gather directions D
-  unsigned gather_res = 256;        // final gather resolution R
+  PhotonStageSettings photons;  // photon counts, density estimates, the lattice
+  unsigned directions = 256;    // final gather directions D
+  unsigned gather_res = 256;    // final gather resolution R
   GatherMethod gather_method = GatherMethod::lists;
   GatherSettings gather;
   AaSettings aa;
-  unsigned seed = 1;
+  unsigned seed = 1;    // every stage's random streams
   bool serial = false;  // caustics after the Vulkan passes instead of beside them
   bool progress = false;
 };

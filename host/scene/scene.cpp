@@ -20,6 +20,16 @@ glm::vec3 Scene::bounds_max() const {
   return hi;
 }
 
+std::vector<float> Scene::diffuse_albedo() const {
+  std::vector<float> albedo(3 * triangles.size(), 0.0f);
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    const RgMaterial& m = materials[tri_material[t]];
+    if (m.type == RG_MAT_DIFFUSE)
+      for (int c = 0; c < 3; ++c) albedo[3 * t + c] = m.color[c];
+  }
+  return albedo;
+}
+
 std::size_t Scene::num_emissive_triangles() const {
   return static_cast<std::size_t>(
       std::count_if(tri_material.begin(), tri_material.end(), [&](int m) {

@@ -42,6 +42,9 @@ struct Scene {
   glm::vec3 bounds_min() const;
   glm::vec3 bounds_max() const;
   std::size_t num_emissive_triangles() const;
+  // RGB per triangle: the Lambertian albedo of a diffuse triangle, 0 for mirror and
+  // glass (what the final gather's hits reflect).
+  std::vector<float> diffuse_albedo() const;
 };
 
 // `path` is a scene JSON, or a folder holding scene.json.

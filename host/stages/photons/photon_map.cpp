@@ -74,7 +74,8 @@ struct PassResult {
 };
 
 PassResult run_pass(const ClContext& cl, const ClScene& cs, const Scene& scene, unsigned photons,
-                    const std::vector<RgSphere>& spheres, const PhotonSettings& s, unsigned pass) {
+                    const std::vector<RgSphere>& spheres, const PhotonStageSettings& s,
+                    unsigned seed, unsigned pass) {
   PassResult res;
   res.stats.emitted = photons;
   const bool aimed = !spheres.empty();
@@ -86,7 +87,7 @@ PassResult run_pass(const ClContext& cl, const ClScene& cs, const Scene& scene, 
   ClMem counter = cl.buffer(sizeof(cl_uint), CL_MEM_READ_WRITE);
   res.back_hits.assign(cs.arrays.tris.size(), 0);
   RgPhotonParams prm{};
-  prm.seed = s.seed;
+  prm.seed = seed;
   prm.num_photons = photons;
   prm.max_depth = s.max_depth;
   prm.ray_epsilon = cs.arrays.ray_epsilon;
@@ -163,7 +164,7 @@ std::vector<RgSphere> specular_bounding_spheres(const Scene& scene) {
 }
 
 PhotonMaps trace_photon_maps(const ClContext& cl, const ClScene& cs, const Scene& scene,
-                             const PhotonSettings& s) {
+                             const PhotonStageSettings& s, unsigned seed) {
   if (s.global_photons == 0) throw Error("--photons must be at least 1");
   PhotonMaps maps;
   for (const RgLight& l : cs.arrays.lights) {
@@ -172,7 +173,7 @@ PhotonMaps trace_photon_maps(const ClContext& cl, const ClScene& cs, const Scene
       maps.light_power[c] += static_cast<double>(m.emission[c]) * l.area * std::numbers::pi;
   }
 
-  PassResult g = run_pass(cl, cs, scene, s.global_photons, {}, s, 0);
+  PassResult g = run_pass(cl, cs, scene, s.global_photons, {}, s, seed, 0);
   for (const RgPhotonLight& l : g.lights)
     for (int c = 0; c < 3; ++c) maps.emitted_power[c] += static_cast<double>(l.power[c]) * l.count;
   maps.global_stats = g.stats;
@@ -183,7 +184,7 @@ PhotonMaps trace_photon_maps(const ClContext& cl, const ClScene& cs, const Scene
   maps.specular_spheres = specular_bounding_spheres(scene);
   maps.has_caustic_map = !maps.specular_spheres.empty() && s.caustic_photons > 0;
   if (maps.has_caustic_map) {
-    PassResult c = run_pass(cl, cs, scene, s.caustic_photons, maps.specular_spheres, s, 1);
+    PassResult c = run_pass(cl, cs, scene, s.caustic_photons, maps.specular_spheres, s, seed, 1);
     maps.caustic_stats = c.stats;
     maps.caustic = std::move(c.photons);
     // Paths with a diffuse bounce before their last specular chain (L ..D S+ D) are

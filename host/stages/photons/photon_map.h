@@ -10,15 +10,9 @@
 #include "host/opencl/cl_context.h"
 #include "host/opencl/cl_scene.h"
 #include "host/scene/scene.h"
+#include "host/stages/photons/photon_settings.h"
 
 namespace rg {
-
-struct PhotonSettings {
-  unsigned global_photons = 1000000;
-  unsigned caustic_photons = 1000000;  // 0: no caustic map; ignored without mirror/glass
-  unsigned seed = 1;
-  unsigned max_depth = 64;  // bounces per photon path, specular ones included
-};
 
 struct PhotonPassStats {
   unsigned emitted = 0;      // photons launched
@@ -50,7 +44,8 @@ struct PhotonMaps {
 // Bounding spheres of the scene's mirror/glass objects (one per OBJ object).
 std::vector<RgSphere> specular_bounding_spheres(const Scene& scene);
 
+// Uses the settings' photon counts and depth; `seed` picks the photons' random streams.
 PhotonMaps trace_photon_maps(const ClContext& cl, const ClScene& cs, const Scene& scene,
-                             const PhotonSettings& settings);
+                             const PhotonStageSettings& settings, unsigned seed);
 
 }  // namespace rg

@@ -1,57 +1,57 @@
-// The whole photon stage as later stages use it: both photon maps, their density
-// estimators, and the global map's irradiance precomputed on the model; plus
-// `rastergi photons`'s view of it (every pixel's first diffuse hit shaded from the
-// precomputed irradiance alone, and a caustic-only image).
+// The whole photon stage as later stages use it: both photon maps with what their
+// density estimates need (their settings and the geometry they consult), the global
+// map's irradiance precomputed on the model, and the caustic estimate at any points.
+// `render` and `photons` run the same stage with the same settings.
 #pragma once
 
-#include <memory>
+#include <vector>
 
-#include "host/base/image.h"
+#include "cl/photon_types.h"
+#include "cl/shared_types.h"
 #include "host/opencl/cl_context.h"
 #include "host/opencl/cl_scene.h"
 #include "host/scene/scene.h"
 #include "host/stages/photons/irradiance_lattice.h"
 #include "host/stages/photons/photon_density.h"
 #include "host/stages/photons/photon_map.h"
+#include "host/stages/photons/photon_settings.h"
 
 namespace rg {
-
-struct PhotonStageSettings {
-  PhotonSettings photons;
-  unsigned k_global = 100;
-  unsigned irradiance_count = 0;  // > k_global: fixed-radius estimate over this many
-  unsigned k_caustic = 64;
-  float max_radius_global = 0.0f;   // 0: 5% of the scene's diagonal
-  float max_radius_caustic = 0.0f;  // 0: 2% of the scene's diagonal
-  float lattice_spacing = 0.0f;     // 0: from the photon count
-};
 
 struct PhotonStage {
   PhotonMaps maps;
   DensityGeometry geometry;
-  std::unique_ptr<PhotonDensity> global, caustic;
-  std::unique_ptr<PhotonDensity> caustic_via_diffuse;  // null when the global pass made none
   DensitySettings global_density, caustic_density;
-  IrradianceLattice lattice;
+  IrradianceLattice lattice;  // empty until precompute_lattice()
 };
 
+// The first half: both photon maps, the density settings (radii from the scene's size
+// where the settings leave them 0) and the geometry the estimates consult.
+PhotonStage trace_photons(const ClContext& cl, const ClScene& cs, const Scene& scene,
+                          const PhotonStageSettings& settings, unsigned seed);
+
+// The second half: the global map's irradiance on the model (stage.lattice), estimated
+// on `cl` by an estimator that lives as long as this call.
+void precompute_lattice(const ClContext& cl, const ClScene& cs, const Scene& scene,
+                        const PhotonStageSettings& settings, PhotonStage& stage);
+
+// Both halves.
 PhotonStage run_photon_stage(const ClContext& cl, const ClScene& cs, const Scene& scene,
-                             const PhotonStageSettings& settings);
+                             const PhotonStageSettings& settings, unsigned seed);
 
-struct PhotonView {
-  Image irradiance;  // sum over samples of weight * albedo/pi * E (lattice), per pixel mean
-  Image caustic;     // the same with the caustic map's cone-filtered estimate
-  double hits_seconds = 0.0, caustic_seconds = 0.0;
+struct CausticEstimate {
+  std::vector<float> irradiance;  // RGB per query; empty when the scene has no caustic map
+  double device_seconds = 0.0;
 };
 
-PhotonView render_photon_view(const ClContext& cl, const ClScene& cs, const Scene& scene,
-                              const PhotonStage& stage, int width, int height, unsigned spp,
-                              unsigned seed);
-
-// The per-sample first diffuse hits that render_photon_view shades (spp per pixel,
-// pixel-major), for tests.
-std::vector<RgSurfaceHit> first_diffuse_hits(const ClContext& cl, const ClScene& cs,
-                                             const Scene& scene, int width, int height,
-                                             unsigned spp, unsigned seed, double* seconds);
+// The caustic term's irradiance at each query: the aimed photons and the global pass's
+// caustic photons each estimated on its own (photon_map.h says why) and summed. The
+// estimators are built on `cl`, so a caller on another thread passes a context of its
+// own (the render's caustics have their own queue).
+CausticEstimate caustic_irradiance(const ClContext& cl, const PhotonStage& stage,
+                                   const std::vector<RgQuery>& queries);
+// The same at gather points (their positions and normals).
+CausticEstimate caustic_irradiance(const ClContext& cl, const PhotonStage& stage,
+                                   const std::vector<RgGatherPoint>& points);
 
 }  // namespace rg

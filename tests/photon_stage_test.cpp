@@ -10,6 +10,7 @@
 #include "host/opencl/cl_context.h"
 #include "host/opencl/cl_scene.h"
 #include "host/stages/photons/photon_stage.h"
+#include "host/stages/photons/photon_view.h"
 #include "tests/test_scenes.h"
 
 namespace rg {
@@ -29,7 +30,7 @@ StageRun run(const std::string& name) {
   ClContext cl;
   ClScene cs(cl, s.scene);
   PhotonStageSettings ps;  // the defaults: 1M global and 1M caustic photons
-  PhotonStage st = run_photon_stage(cl, cs, s.scene, ps);
+  PhotonStage st = run_photon_stage(cl, cs, s.scene, ps, 1);
   s.view = render_photon_view(cl, cs, s.scene, st, kRes, kRes, kSpp, 1);
   s.hits = first_diffuse_hits(cl, cs, s.scene, kRes, kRes, kSpp, 1, nullptr);
   return s;
@@ -85,7 +86,7 @@ double relmse_on(const Image& a, const Image& ref, const std::vector<std::size_t
 // Bound 0.01: an estimate from k = 100 photons has relative noise 1/sqrt(k) = 0.1, and
 // relMSE weighs it by ref^2 / (ref^2 + 0.01) < 1, so noise alone stays under 0.01; the
 // photon map's blur (about 5 mm here) adds little on these smooth surfaces.
-TEST(PhotonReference, CornellBoxIrradianceMatchesPathTracer) {
+TEST(PhotonStage, CornellBoxIrradianceMatchesPathTracer) {
   StageRun s = run("cornell-box");
   Image ref = ref_terms("cornell-box", {"direct", "caustic", "indirect"});
   auto px = mask(s, {"white_0", "white_1", "white_2"}, [](const RgSurfaceHit&) { return true; });
@@ -98,7 +99,7 @@ TEST(PhotonReference, CornellBoxIrradianceMatchesPathTracer) {
 // Bound 0.02: the cone-filtered estimate from k = 64 photons has relative noise about
 // 1/sqrt(64) = 0.125 (relMSE ~0.016 where the caustic is bright), and the stored
 // reference's own caustic noise adds to it.
-TEST(PhotonReference, CausticUnderTheGlassSphereMatchesPathTracer) {
+TEST(PhotonStage, CausticUnderTheGlassSphereMatchesPathTracer) {
   StageRun s = run("cornell-caustics");
   Image ref = ref_terms("cornell-caustics", {"caustic"});
   const glm::vec2 contact(170.0f, 200.0f);  // the glass sphere touches the floor here

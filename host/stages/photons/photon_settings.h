@@ -1,0 +1,26 @@
+// The photon stage's settings, one struct for every command that runs the stage
+// (`render`, `photons`, the bench): the photon counts, the density estimates' neighbour
+// counts and radii, and the irradiance lattice's spacing and size cap.
+#pragma once
+
+#include <cstdint>
+
+namespace rg {
+
+struct PhotonStageSettings {
+  unsigned global_photons = 1000000;
+  unsigned caustic_photons = 1000000;  // 0: no caustic map; ignored without mirror/glass
+  unsigned max_depth = 64;             // bounces per photon path, specular ones included
+  unsigned k_global = 100;             // neighbours per irradiance sample on the model
+  unsigned irradiance_count = 0;       // > k_global: fixed-radius estimate over this many
+  unsigned k_caustic = 64;             // neighbours per caustic estimate
+  float max_radius_global = 0.0f;      // 0: 5% of the scene's diagonal
+  float max_radius_caustic = 0.0f;     // 0: 2% of the scene's diagonal
+  float lattice_spacing = 0.0f;        // 0: from the photon count ...
+  float photons_per_sample = 4.0f;     // ... so that each lattice sample has about this many
+  // The most lattice samples the lattice's consumer can hold (the render: what one
+  // storage buffer of the Vulkan device holds); 0: no limit but the 32-bit indices.
+  std::uint64_t max_lattice_samples = 0;
+};
+
+}  // namespace rg

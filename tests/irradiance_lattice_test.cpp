@@ -1,0 +1,114 @@
+// The irradiance on the model (host/stages/photons/irradiance_lattice.h) in the furnace
+// box, whose irradiance is pi everywhere: unbiased at edges and corners, with the
+// k-NN estimate's Poisson noise, and within 2% everywhere with the fixed-radius one.
+#include <gtest/gtest.h>
+#include <numbers>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <thread>
+
+#include "host/opencl/cl_context.h"
+#include "host/opencl/cl_scene.h"
+#include "host/scene/bvh.h"
+#include "host/scene/kd_tree.h"
+#include "host/stages/photons/irradiance_lattice.h"
+#include "host/stages/photons/photon_density.h"
+#include "host/stages/photons/photon_map.h"
+#include "tests/test_scenes.h"
+
+namespace rg {
+namespace {
+
+using test::furnace_box;
+
+// irradiance is pi at every point, edges and corners included).
+struct FurnaceStats {
+  std::size_t n = 0, edge = 0;
+  double mean = 0.0, sd = 0.0, max_dev = 0.0, edge_mean = 0.0;
+};
+
+FurnaceStats furnace_irradiance(const DensitySettings& d, unsigned photons, float spacing) {
+  Scene s = furnace_box("newmtl wall\nKd 0.5 0.5 0.5\nKe 0.5 0.5 0.5\n");
+  ClContext cl;
+  ClScene cs(cl, s);
+  PhotonStageSettings ps;
+  ps.global_photons = photons;
+  PhotonMaps m = trace_photon_maps(cl, cs, s, ps, 1);
+  const DensityGeometry geo = density_geometry(s, cs.arrays);
+  PhotonDensity dens(cl, m.global, &geo);
+  LatticeSettings ls;
+  ls.spacing = spacing;
+  ls.inset = kInsetRayEpsilons * cs.arrays.ray_epsilon;  // as the renderer's
+  IrradianceLattice L = precompute_irradiance(s, dens, m.global.size(), d, ls);
+  FurnaceStats st;
+  double sum = 0.0, sum2 = 0.0, edge_sum = 0.0;
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+    const RgTriangle& tr = s.triangles[t];
+    const glm::vec3 v0(tr.v0[0], tr.v0[1], tr.v0[2]), v1(tr.v1[0], tr.v1[1], tr.v1[2]),
+        v2(tr.v2[0], tr.v2[1], tr.v2[2]);
+    const std::size_t lv = L.tri_level[t];
+    std::size_t idx = L.tri_first[t];
+    for (std::size_t i = 0; i <= lv; ++i)
+      for (std::size_t j = 0; j + i <= lv; ++j, ++idx) {
+        const float b1 = float(i) / float(lv), b2 = float(j) / float(lv);
+        const glm::vec3 p = v0 * (1 - b1 - b2) + v1 * b1 + v2 * b2;
+        int on_face = 0;  // 2 on an edge, 3 at a corner
+        for (int k = 0; k < 3; ++k) on_face += std::fabs(std::fabs(p[k]) - 1.0f) < 1e-4f;
+        const double e = L.irradiance[3 * idx] / std::numbers::pi;
+        sum += e;
+        sum2 += e * e;
+        st.max_dev = std::max(st.max_dev, std::fabs(e - 1.0));
+        ++st.n;
+        if (on_face >= 2) {
+          edge_sum += e;
+          ++st.edge;
+        }
+      }
+  }
+  st.mean = sum / double(st.n);
+  st.sd = std::sqrt(std::max(0.0, sum2 / double(st.n) - st.mean * st.mean));
+  st.edge_mean = st.edge ? edge_sum / double(st.edge) : 0.0;
+  std::printf(
+      "furnace E/pi over %zu samples: mean %.4f, sd %.4f, max |E/pi - 1| %.4f; on the %zu edge "
+      "and corner samples mean %.4f\n",
+      st.n, st.mean, st.sd, st.max_dev, st.edge, st.edge_mean);
+  return st;
+}
+
+// k-NN with k = 100 equal-power photons has Poisson noise 1/sqrt(k) = 10%, so each
+// sample is checked for that spread and the mean over thousands of samples for bias,
+// edges and corners included: the estimate divides by the surface area inside the
+// search ball, so a quarter disc at a corner is not read as a quarter of the density.
+// (Dividing by pi r^2 gives about 0.5 on the edges and 0.25 at the corners.)
+TEST(Photons, FurnaceIrradianceIsPiWithPoissonNoise) {
+  DensitySettings d;
+  d.k = 100;
+  d.max_radius = 0.5f;
+  const FurnaceStats st = furnace_irradiance(d, 1000000, 0.05f);
+  ASSERT_GT(st.n, 5000u);
+  ASSERT_GT(st.edge, 400u);
+  EXPECT_NEAR(st.mean, 1.0, 0.005);      // k/(k-1) bias would be +1%; the mean's noise ~0.001
+  EXPECT_NEAR(st.edge_mean, 1.0, 0.02);  // ~500 samples, correlated along each edge
+  EXPECT_GT(st.sd, 0.07);                // k-NN noise as expected, not larger (a bug) or
+  EXPECT_LT(st.sd, 0.13);                // smaller (photons lost to a correlation)
+}
+
+// The bound, within 2% of pi at every sample: that needs about 1e5 photons per
+// estimate (Poisson noise 0.3%, so 2% is over 6 sigma at the worst of ~2.6k samples),
+// which the fixed-radius estimate gives from 2M emitted photons (4M stored).
+TEST(Photons, FurnaceIrradianceWithinTwoPercentEverywhere) {
+  DensitySettings d;
+  d.k = 100;
+  d.max_radius = 1.0f;
+  d.range_count = 100000;
+  const FurnaceStats st = furnace_irradiance(d, 2000000, 0.1f);
+  ASSERT_GT(st.n, 2000u);
+  EXPECT_LT(st.max_dev, 0.02);
+  EXPECT_NEAR(st.mean, 1.0, 0.003);
+}
+
+}  // namespace
+}  // namespace rg
