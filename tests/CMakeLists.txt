@@ -6,7 +6,7 @@ file(GLOB RG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.c
 list(APPEND RG_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_scenes.cpp)
 add_executable(rastergi_tests ${RG_TEST_SOURCES} test_main.cpp)
 target_compile_options(rastergi_tests PRIVATE ${RG_WARNINGS})
-target_link_libraries(rastergi_tests PRIVATE rg_bench GTest::gtest GTest::gmock)
+target_link_libraries(rastergi_tests PRIVATE rg_cli GTest::gtest GTest::gmock)
 target_compile_definitions(rastergi_tests PRIVATE
   RASTERGI_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RASTERGI_BIN="$<TARGET_FILE:rastergi>")
 add_dependencies(rastergi_tests rastergi)
