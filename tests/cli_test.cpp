@@ -110,9 +110,12 @@ TEST_F(Cli, MissingObjNamesTheJsonField) {
   expect_error({"scene.json", "obj:", "x.obj: no such file"});
 }
 
+// A missing library is a warning and its materials' faces get the default material;
+// with no emitter left that is still an error, and --strict refuses it at the mtllib.
 TEST_F(Cli, MissingMtl) {
   write("s.obj", std::string("mtllib gone.mtl\n") + (kGoodObj + 13));
-  expect_error({"s.obj", "gone.mtl: no such file"});
+  expect_error({"s.obj:1:", "gone.mtl: no such file", "--strict"}, "--strict");
+  expect_error({"scene has no emitter", "mtllib gone.mtl could not be read"});
 }
 
 TEST_F(Cli, MalformedObjLine) {
@@ -153,9 +156,18 @@ TEST_F(Cli, UnknownMaterialModel) {
   expect_error({"s.mtl", "material 'lamp'", "illum 4 is not supported"});
 }
 
+// An unknown material is a warning naming its line and face count, and the render
+// goes on with the default material; --strict makes it an error.
 TEST_F(Cli, FaceWithoutMaterial) {
   write("s.obj", std::string(kGoodObj) + "o stray\nusemtl nothere\nf 1 2 3\n");
-  expect_error({"s.obj:15:", "usemtl 'nothere'", "no such material"});
+  expect_error({"s.obj:15:", "usemtl 'nothere'", "no such material", "--strict"}, "--strict");
+  Result r = run("reference " + path("scene.json") + " -o " + path("out") + " --spp 1");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("warning: " + path("s.obj") +
+                       ":15: usemtl 'nothere': no such material in the mtllib file(s); its 1 "
+                       "face gets the default material (Lambert, albedo 0.8)"),
+            std::string::npos)
+      << r.out;
 }
 
 TEST_F(Cli, BadJsonField) {

@@ -68,7 +68,7 @@ int run_bench_command(BenchArgs& a, const Common& c) {
     run_partitions(ps);
     return 0;
   }
-  const Scene scene = load(a.scene);
+  const Scene scene = load(a.scene, c);
   const ClContext cl({c.cl_device});
   vk::Context vk({c.vk_device, false});
   announce(scene, cl, vk);

@@ -5,8 +5,8 @@
 
 namespace rg::cli {
 
-Scene load(const std::string& path) {
-  Scene s = path.empty() ? load_default_scene() : load_scene(path);
+Scene load(const std::string& path, const Common& common) {
+  Scene s = path.empty() ? load_default_scene() : load_scene(path, LoadOptions{common.strict});
   for (const std::string& w : s.warnings)
     std::fprintf(stderr, "rastergi: warning: %s\n", w.c_str());
   return s;

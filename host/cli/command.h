@@ -18,6 +18,7 @@ namespace rg::cli {
 struct Common {
   std::string cl_device, vk_device;
   bool quiet = false;
+  bool strict = false;  // the scene loaders' warnings are errors
 };
 
 struct Command {
@@ -34,8 +35,8 @@ Command add_compare_command(CLI::App& app);
 Command add_devices_command(CLI::App& app, const Common& common);
 
 // The scene JSON (or folder) at `path`, or the embedded Cornell box for ""; its
-// warnings go to stderr.
-Scene load(const std::string& path);
+// warnings go to stderr (with --strict, the first is an error).
+Scene load(const std::string& path, const Common& common);
 // The scene positional argument and the output folder every scene command takes.
 void add_scene_and_output(CLI::App& cmd, std::string& scene, std::string& out,
                           const std::string& default_out);

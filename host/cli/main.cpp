@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
                  "Vulkan device: index or a name substring "
                  "(default: a GPU if there is one, else lavapipe)");
   app.add_flag("-q,--quiet", common.quiet, "No progress bars");
+  app.add_flag("--strict", common.strict,
+               "Refuse a scene the loaders would approximate: every loader warning (a default "
+               "material, an ignored statement, UTF-16 text, ...) is an error");
   // The first is what runs when no subcommand is given.
   const std::vector<rg::cli::Command> commands = {
       rg::cli::add_render_command(app, common),    rg::cli::add_bench_command(app, common),

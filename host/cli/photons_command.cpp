@@ -47,7 +47,7 @@ void print_stage(const PhotonStage& st) {
 }
 
 int run_photons(const PhotonArgs& a, const Common& c) {
-  const Scene scene = load(a.scene);
+  const Scene scene = load(a.scene, c);
   const ClContext cl({c.cl_device});
   announce(scene, cl);
   const auto t0 = std::chrono::steady_clock::now();

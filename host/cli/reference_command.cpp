@@ -43,7 +43,7 @@ struct ReferenceArgs {
 
 int run_reference(const ReferenceArgs& a, const Common& c) {
   std::signal(SIGINT, on_sigint);
-  const Scene scene = load(a.scene);
+  const Scene scene = load(a.scene, c);
   const ClContext cl({c.cl_device});
   ReferenceOptions opt;
   opt.spp = a.spp ? a.spp : scene.settings.spp;

@@ -16,7 +16,7 @@ struct RenderArgs {
 };
 
 int run_render(const RenderArgs& a, const Common& c) {
-  const Scene scene = load(a.scene);
+  const Scene scene = load(a.scene, c);
   const ClContext cl({c.cl_device});
   vk::Context vk({c.vk_device, false});
   announce(scene, cl, vk);

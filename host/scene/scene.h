@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cl/shared_types.h"
+#include "host/scene/load_log.h"
 
 namespace rg {
 
@@ -48,7 +49,7 @@ struct Scene {
 };
 
 // `path` is a scene JSON, or a folder holding scene.json.
-Scene load_scene(const std::string& path);
+Scene load_scene(const std::string& path, const LoadOptions& options = {});
 // The Cornell box compiled into the binary.
 Scene load_default_scene();
 // A scene from in-memory texts (what both of the above use; tests use it directly).
@@ -58,7 +59,8 @@ struct SceneFiles {
   virtual std::string read(const std::string& path) const = 0;  // throws rg::Error
   virtual std::string join(const std::string& dir, const std::string& name) const = 0;
 };
-Scene load_scene_from(const SceneFiles& files, const std::string& json_path);
+Scene load_scene_from(const SceneFiles& files, const std::string& json_path,
+                      const LoadOptions& options = {});
 
 RgCamera make_camera(const CameraDesc& c, int width, int height);
 

@@ -3,6 +3,7 @@
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,8 +13,10 @@
 
 #include "host/base/embedded_files.h"
 #include "host/base/error.h"
+#include "host/scene/load_log.h"
 #include "host/scene/obj_check.h"
 #include "host/scene/scene.h"
+#include "host/scene/text_encoding.h"
 
 namespace rg {
 namespace {
@@ -87,8 +90,12 @@ struct JsonCtx {
     if (!v.is_array() || v.size() != 3)
       fail(field, "must be an array of 3 numbers, got " + v.dump());
     glm::vec3 out;
-    for (int i = 0; i < 3; ++i)
-      out[i] = static_cast<float>(number(v[i], field + "[" + std::to_string(i) + "]"));
+    for (int i = 0; i < 3; ++i) {
+      const std::string f = field + "[" + std::to_string(i) + "]";
+      const double d = number(v[i], f);
+      if (std::fabs(d) > static_cast<double>(FLT_MAX)) fail(f, "is out of range for a float");
+      out[i] = static_cast<float>(d);
+    }
     return out;
   }
   long integer(const json& v, const std::string& field, long lo, long hi) const {
@@ -156,6 +163,13 @@ void parse_json(const std::string& text, const std::string& file, Scene& scene,
       scene.settings.seed =
           static_cast<unsigned>(c.integer(r["seed"], "render.seed", 0, 0xffffffffL));
   }
+  // Finite floats can still overflow on the way to the view frame (look_at - eye, or
+  // the cross product with a huge up): every stage needs a finite camera.
+  const RgCamera view = make_camera(scene.camera, scene.settings.width, scene.settings.height);
+  for (const float* v : {view.eye, view.forward, view.right, view.up})
+    for (int i = 0; i < 3; ++i)
+      if (!std::isfinite(v[i]))
+        c.fail("camera", "eye, look_at and up give no finite view frame (values too large)");
 }
 
 // --- materials ---------------------------------------------------------------------
@@ -167,11 +181,13 @@ float max3(glm::vec3 v) {
   return std::max(v.x, std::max(v.y, v.z));
 }
 
-RgMaterial convert_material(const tinyobj::material_t& m, const std::string& mtl_file,
-                            std::vector<std::string>& warnings) {
-  auto fail = [&](const std::string& what) {
-    throw Error(mtl_file + ": material '" + m.name + "': " + what);
-  };
+// `src`: where the material is defined (its own name; tinyobjloader saw its key).
+RgMaterial convert_material(const tinyobj::material_t& m, const MaterialSource& src,
+                            const LoadLog& log) {
+  const std::string where = src.file.empty() ? "the default material"
+                                             : src.file + ":" + std::to_string(src.line) +
+                                                   ": material '" + src.name + "'";
+  auto fail = [&](const std::string& what) { throw Error(where + ": " + what); };
   RgMaterial out{};
   glm::vec3 color{0.0f}, ks = rgb(m.specular), tf = rgb(m.transmittance);
   const bool glass_by_ior = m.ior > 1.0f && max3(tf) > 0.0f;
@@ -190,15 +206,13 @@ RgMaterial convert_material(const tinyobj::material_t& m, const std::string& mtl
     color = rgb(m.diffuse);
     if (max3(color) > 1.0f) fail("Kd above 1 reflects more light than it receives");
     if (m.illum == 2 && max3(ks) > 0.0f)
-      warnings.push_back(mtl_file + ": material '" + m.name +
-                         "': Ks ignored (illum 2 is treated as Lambertian; use illum 5 "
-                         "for a perfect mirror)");
+      log.warn(where +
+               ": Ks ignored (illum 2 is treated as Lambertian; use illum 5 for a perfect mirror)");
   } else {
     fail("illum " + std::to_string(m.illum) +
          " is not supported (0-2 Lambertian, 3 or 5 perfect mirror, 7 perfect glass)");
   }
-  if (m.dissolve < 1.0f)
-    warnings.push_back(mtl_file + ": material '" + m.name + "': d/Tr (dissolve) ignored");
+  if (m.dissolve < 1.0f) log.warn(where + ": d/Tr (dissolve) ignored");
   glm::vec3 e = rgb(m.emission);
   for (int i = 0; i < 3; ++i) {
     out.color[i] = color[i];
@@ -210,11 +224,13 @@ RgMaterial convert_material(const tinyobj::material_t& m, const std::string& mtl
 
 }  // namespace
 
-Scene load_scene_from(const SceneFiles& files, const std::string& json_path) {
+Scene load_scene_from(const SceneFiles& files, const std::string& json_path,
+                      const LoadOptions& options) {
   Scene scene;
   scene.source = json_path;
+  const LoadLog log(scene.warnings, options);
   std::string obj_name;
-  parse_json(files.read(json_path), json_path, scene, obj_name);
+  parse_json(decode_text(files.read(json_path), json_path, log), json_path, scene, obj_name);
   const std::string dir = dir_of(json_path);
   const std::string obj_path = files.join(dir, obj_name);
   {
@@ -223,39 +239,42 @@ Scene load_scene_from(const SceneFiles& files, const std::string& json_path) {
   }
   std::string obj_text;
   try {
-    obj_text = files.read(obj_path);
+    obj_text = decode_text(files.read(obj_path), obj_path, log);
   } catch (const Error& e) {
     error_at(json_path, 0, std::string("obj: ") + e.what());
   }
-  std::string mtl_text, mtl_path;
-  std::vector<std::string> material_names;
-  for (const std::string& lib : obj_mtllibs(obj_text)) {
-    mtl_path = files.join(dir_of(obj_path), lib);
+  // Every library's materials, renamed to their index (obj_check.h), as one text.
+  std::string mtl_text;
+  std::vector<MaterialSource> materials;
+  std::vector<std::string> missing;
+  for (const MtllibRef& lib : obj_mtllibs(obj_text)) {
+    const std::string mtl_path = files.join(dir_of(obj_path), lib.name);
     std::string t;
     try {
-      t = files.read(mtl_path);
+      t = decode_text(files.read(mtl_path), mtl_path, log);
     } catch (const Error& e) {
-      error_at(obj_path, 0, std::string("mtllib: ") + e.what());
+      log.warn(obj_path + ":" + std::to_string(lib.line) + ": mtllib: " + e.what() +
+               " (its materials are unknown)");
+      missing.push_back(lib.name);
+      continue;
     }
-    for (std::string& n : check_mtl_text(t, mtl_path, scene.warnings)) material_names.push_back(n);
-    mtl_text += t + "\n";
+    MtlCheck m = check_mtl_text(t, mtl_path, materials.size(), log);
+    materials.insert(materials.end(), m.materials.begin(), m.materials.end());
+    mtl_text += m.text;
   }
-  check_obj_text(obj_text, obj_path, material_names, scene.warnings);
-  if (mtl_path.empty()) error_at(obj_path, 0, "no 'mtllib': every face needs a material");
+  const ObjCheck obj = check_obj_text(obj_text, obj_path, materials, missing, log);
+  if (obj.uses_default) mtl_text += default_material_mtl();
 
   tinyobj::ObjReaderConfig cfg;
-  cfg.triangulate = true;
+  cfg.triangulate = true;  // a no-op: check_obj_text hands on triangles only
   cfg.vertex_color = false;
   tinyobj::ObjReader reader;
-  if (!reader.ParseFromString(obj_text, mtl_text, cfg))
+  if (!reader.ParseFromString(obj.text, mtl_text, cfg))
     error_at(obj_path, 0, "tinyobjloader: " + reader.Error());
-  // Its warnings about material lines are already covered by our own checks, except
-  // missing materials, which matter.
-  if (const std::string& w = reader.Warning(); w.find("material") != std::string::npos) {
-    std::istringstream in(w);
-    for (std::string line; std::getline(in, line);)
-      if (!line.empty()) scene.warnings.push_back(obj_path + ": " + line);
-  }
+  // Its warnings are about what our own checks have already warned about, except a
+  // material it could not find, which would mean the renaming went wrong.
+  if (reader.Warning().find("not found in .mtl") != std::string::npos)
+    error_at(obj_path, 0, "internal error: tinyobjloader: " + reader.Warning());
 
   const auto& attrib = reader.GetAttrib();
   const auto& mats = reader.GetMaterials();
@@ -266,14 +285,17 @@ Scene load_scene_from(const SceneFiles& files, const std::string& json_path) {
     const int object = static_cast<int>(scene.object_names.size());
     scene.object_names.push_back(shape.name);
     for (std::size_t f = 0; f < mesh.material_ids.size(); ++f) {
-      int mid = mesh.material_ids[f];
+      const int mid = mesh.material_ids[f];
+      // Every face has a material after the renaming: a miss is ours, not the file's.
       if (mid < 0 || static_cast<std::size_t>(mid) >= mats.size())
         error_at(obj_path, 0,
-                 "object '" + shape.name + "': faces without a material (add 'usemtl NAME')");
+                 "internal error: object '" + shape.name + "': a face without a material");
       if (remap[mid] < 0) {
+        const bool is_default = static_cast<std::size_t>(mid) == materials.size();
+        const MaterialSource src = is_default ? MaterialSource{"default", "", 0} : materials[mid];
         remap[mid] = static_cast<int>(scene.materials.size());
-        scene.materials.push_back(convert_material(mats[mid], mtl_path, scene.warnings));
-        scene.material_names.push_back(mats[mid].name);
+        scene.materials.push_back(convert_material(mats[mid], src, log));
+        scene.material_names.push_back(src.name);
       }
       RgTriangle t{};
       glm::vec3 v[3];
@@ -308,22 +330,24 @@ Scene load_scene_from(const SceneFiles& files, const std::string& json_path) {
     }
   }
   if (degenerate)
-    scene.warnings.push_back(obj_path + ": " + std::to_string(degenerate) +
-                             " zero-area triangle(s) skipped");
+    log.warn(obj_path + ": " + std::to_string(degenerate) + " zero-area triangle(s) skipped");
   if (scene.triangles.empty()) error_at(obj_path, 0, "no triangles");
-  if (scene.num_emissive_triangles() == 0)
-    error_at(
-        json_path, 0,
-        "scene has no emitter: no face uses a material with emission Ke > 0 (" + obj_path + ")");
+  if (scene.num_emissive_triangles() == 0) {
+    std::string unread;
+    for (const std::string& m : missing) unread += (unread.empty() ? "" : ", ") + m;
+    error_at(json_path, 0,
+             "scene has no emitter: no face uses a material with emission Ke > 0 (" + obj_path +
+                 (unread.empty() ? "" : "; mtllib " + unread + " could not be read") + ")");
+  }
   return scene;
 }
 
-Scene load_scene(const std::string& path) {
+Scene load_scene(const std::string& path, const LoadOptions& options) {
   std::error_code ec;
   std::string json_path = path;
   if (std::filesystem::is_directory(path, ec))
     json_path = (std::filesystem::path(path) / "scene.json").string();
-  return load_scene_from(DiskFiles(), json_path);
+  return load_scene_from(DiskFiles(), json_path, options);
 }
 
 Scene load_default_scene() {
