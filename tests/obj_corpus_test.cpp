@@ -11,7 +11,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -105,11 +104,14 @@ std::size_t fan_triangles(const std::string& text) {
   return n;
 }
 
+// N of the loader's "N zero-area triangle(s) skipped" warning, or 0.
 std::size_t skipped_degenerate(const Outcome& o) {
-  static const std::regex re("([0-9]+) zero-area triangle\\(s\\) skipped");
+  const std::string tail = " zero-area triangle(s) skipped";
   for (const std::string& w : o.warnings) {
-    std::smatch m;
-    if (std::regex_search(w, m, re)) return std::stoul(m[1]);
+    const std::size_t end = w.find(tail);
+    if (end == std::string::npos) continue;
+    const std::size_t begin = w.find_last_not_of("0123456789", end - 1) + 1;
+    return std::stoul(w.substr(begin, end - begin));
   }
   return 0;
 }

@@ -197,8 +197,8 @@ ObjCheck check_obj_text(const std::string& text, const std::string& file,
                materials[i].name + "' is defined again; the first, " + materials[it->second].file +
                ":" + std::to_string(materials[it->second].line) + ", is the one used");
   }
-  // Faces that get the default material, by cause: before any `usemtl` (key ""), and
-  // under each `usemtl` of an unknown name (its first line).
+  // Faces that get the default material, by cause: before any `usemtl`, and under each
+  // `usemtl` of an unknown name (the line of its first `usemtl`).
   struct Cause {
     long line = 0, faces = 0;
   };
