@@ -2,13 +2,18 @@
  * point as it is; one that sees a mirror or glass follows the specular chain by ray
  * tracing, branching deterministically at glass (reflection and refraction, each with
  * its Fresnel weight; total internal reflection) and cutting branches by weight and
- * depth, so specular pixels carry no sampling noise. Emission met on the way (and on
- * the first surface) is the emitted term, summed per texel.
+ * depth, so specular pixels carry no sampling noise.
+ *
+ * The emitted term is not summed here: the emitters' images
+ * (host/stages/primary/emitter_images.h) count emitters on the first surface and those
+ * reached by reflecting off it exactly, and chain_emission below walks the same chains
+ * at many sub-pixel samples for the rest (refraction, two or more reflections).
  *
  * Two launches over the same texels: gather_count counts each texel's points, the host
  * turns the counts into offsets, and gather_write writes them there, so the output's
  * order (and every sum over it) is the same on every run. */
 #include "bvh_traverse.h"
+#include "rng.h"
 #include "sampling.h"
 #include "shared_types.h"
 #include "surface.h"
@@ -18,6 +23,7 @@
 typedef struct {
   float3 org, dir, w;
   int depth;
+  bool imaged; /* its emission is in the emitters' images */
 } Branch;
 
 typedef struct {
@@ -71,11 +77,12 @@ inline uint walk_texel(const GatherScene* s, __constant const RgCamera* cam,
   float b1 = hit.b1, b2 = hit.b2;
   float3 w = (float3)(inv_spp);
   int depth = 0;
+  bool imaged = true;
   for (;;) {
     __global const RgTriangle* T = s->bvh.tris + tri;
     const Surface sf = surface_at(T, b1, b2, dir);
     __global const RgMaterial* m = s->materials + s->tri_material[tri];
-    if (sf.cos_in > 0.0f) *emitted += w * mat_emission(m);
+    if (sf.cos_in > 0.0f && !imaged) *emitted += w * mat_emission(m);
     if (m->type == RG_MAT_DIFFUSE) {
       if (out) emit_point(s, tri, b1, b2, &sf, w, pixel, m, out + count);
       ++count;
@@ -90,6 +97,7 @@ inline uint walk_texel(const GatherScene* s, __constant const RgCamera* cam,
         stack[sp].dir = dirs[b];
         stack[sp].w = wb;
         stack[sp].depth = depth + 1;
+        stack[sp].imaged = depth == 0 && b == 0; /* b == 0: the reflected branch */
         ++sp;
       }
     }
@@ -108,6 +116,7 @@ inline uint walk_texel(const GatherScene* s, __constant const RgCamera* cam,
       dir = br.dir;
       w = br.w;
       depth = br.depth;
+      imaged = br.imaged;
       found = true;
     }
     if (!found) break;
@@ -141,13 +150,55 @@ __kernel void gather_count(GATHER_KERNEL_ARGS, __global uint* counts) {
 }
 
 __kernel void gather_write(GATHER_KERNEL_ARGS, __global const uint* offsets,
-                           __global RgGatherPoint* out, __global float4* emitted) {
+                           __global RgGatherPoint* out) {
   const uint id = get_global_id(0);
   if (id >= prm->num_samples) return;
   GATHER_SCENE_INIT
   float3 e;
   walk_texel(&s, cam, prm, texels[id], samples[id], out + offsets[id], &e);
-  emitted[id] = (float4)(e, 0.0f);
+}
+
+/* One work-item per listed pixel: the mean, over `spp` sub-pixel positions (the host's
+ * jitter, shifted per pixel), of the emission its specular chains meet beyond what the
+ * emitters' images count. No gather point is written, so a chain costs its rays only,
+ * and a light seen through glass gets many samples in every pixel that can see it. */
+__kernel void chain_emission(__global const RgTriangle* tris, __global const RgBvhNode* nodes,
+                             __global const int* prim_index, __global const int* scene_to_bvh,
+                             __global const int* tri_material, __global const RgMaterial* materials,
+                             __constant const RgCamera* cam, __constant const RgGatherParams* prm,
+                             __global const uint* pixels, __global const float* jitter,
+                             const uint spp, const uint seed, __global float4* out) {
+  const uint id = get_global_id(0);
+  if (id >= prm->num_samples) return;
+  GATHER_SCENE_INIT
+  const uint pixel = pixels[id];
+  Rng rng = rng_make(seed, pixel, 0x65u);
+  const float sx = rng_float(&rng), sy = rng_float(&rng);
+  const float3 eye = vload3(0, cam->eye);
+  float3 sum = (float3)(0.0f);
+  for (uint k = 0; k < spp; ++k) {
+    RgCameraSample cs;
+    cs.pixel = (int)pixel;
+    cs.jx = jitter[2 * k] + sx;
+    cs.jy = jitter[2 * k + 1] + sy;
+    cs.jx -= floor(cs.jx);
+    cs.jy -= floor(cs.jy);
+    cs.weight = 1.0f / (float)spp;
+    RayPre r = ray_pre(eye, camera_dir(cam, cs));
+    int tri;
+    float u, v;
+    const float t = bvh_closest(s.bvh, &r, 0.0f, INFINITY, &tri, &u, &v);
+    if (t < 0.0f) continue;
+    RgPrimaryHit h;
+    h.triangle = (uint)prim_index[tri];
+    h.b1 = u;
+    h.b2 = v;
+    h.t = t;
+    float3 e;
+    walk_texel(&s, cam, prm, h, cs, 0, &e);
+    sum += e;
+  }
+  out[id] = (float4)(sum, 0.0f);
 }
 
 /* The first surface of camera samples the G-buffer did not render (the extra samples

@@ -20,4 +20,5 @@ __kernel void layout_probe(__global int* out) {
   out[13] = sizeof(RgQuery);
   out[14] = sizeof(RgDensityParams);
   out[15] = sizeof(RgSurfaceHit);
+  out[16] = sizeof(RgEmitterSample);
 }

@@ -160,6 +160,19 @@ typedef struct RgGatherParams {
   rg_u32 pad0, pad1;
 } RgGatherParams;
 
+/* One visibility sample of an emitter's image (host/stages/primary/emitter_images.h):
+ * a point of the image plane, in pixels from the top-left corner, whose camera ray
+ * should reach triangle `emitter` directly (reflector < 0) or after one reflection off
+ * the planar mirror or glass triangle `reflector` (both in BVH order). `weight` is its
+ * share of the pixel: the piece of the pixel it stands for, over its sample count. */
+typedef struct RgEmitterSample {
+  float x, y;
+  rg_i32 emitter, reflector;
+  float weight;
+  rg_u32 pixel; /* y * width + x, for the host's sum */
+  rg_u32 pad0, pad1;
+} RgEmitterSample;
+
 #ifndef __OPENCL_C_VERSION__
 static_assert(sizeof(RgPrimaryHit) == 16);
 static_assert(sizeof(RgCameraSample) == 16);
@@ -174,6 +187,7 @@ static_assert(sizeof(RgCamera) == 80);
 static_assert(sizeof(RgTraceParams) == 32);
 static_assert(sizeof(RgRay) == 32);
 static_assert(sizeof(RgHit) == 16);
+static_assert(sizeof(RgEmitterSample) == 32);
 #endif
 
 #endif /* RASTERGI_SHARED_TYPES_H */

@@ -102,10 +102,17 @@ TEST(Bench, TraceIsValidAndCsvHasARowPerStage) {
               d.string(),
           &code);
   ASSERT_EQ(code, 0) << out;
-  const std::vector<std::string> stages = {
-      "scene upload", "photon maps",   "irradiance on the model",    "G-buffer",
-      "selective AA", "gather points", "direct light (shadow maps)", "final gather (lists)",
-      "caustics",     "composite"};
+  const std::vector<std::string> stages = {"scene upload",
+                                           "photon maps",
+                                           "irradiance on the model",
+                                           "G-buffer",
+                                           "selective AA",
+                                           "gather points",
+                                           "emitted",
+                                           "direct light (shadow maps)",
+                                           "final gather (lists)",
+                                           "caustics",
+                                           "composite"};
   const auto rows = read_csv(d / "bench.csv");
   for (const char* mode : {"parallel", "serial"}) {
     std::vector<std::string> got;

@@ -21,10 +21,10 @@ TEST(ClDevice, SharedStructLayoutsMatchTheDevice) {
   ClContext cl;
   ClProgram p = cl.build("layout_probe.cl");
   ClKernel k = make_kernel(p, "layout_probe");
-  ClMem out = cl.buffer(16 * sizeof(int), CL_MEM_WRITE_ONLY);
+  ClMem out = cl.buffer(17 * sizeof(int), CL_MEM_WRITE_ONLY);
   set_args(k, out);
   cl.run(k, 1);
-  int s[16];
+  int s[17];
   cl.read(out, s, sizeof s);
   EXPECT_EQ(s[0], int(sizeof(RgTriangle)));
   EXPECT_EQ(s[1], int(sizeof(RgMaterial)));
@@ -42,6 +42,7 @@ TEST(ClDevice, SharedStructLayoutsMatchTheDevice) {
   EXPECT_EQ(s[13], int(sizeof(RgQuery)));
   EXPECT_EQ(s[14], int(sizeof(RgDensityParams)));
   EXPECT_EQ(s[15], int(sizeof(RgSurfaceHit)));
+  EXPECT_EQ(s[16], int(sizeof(RgEmitterSample)));
 }
 
 // Every embedded kernel file compiles (headers are compiled through their users).

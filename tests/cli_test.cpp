@@ -94,7 +94,7 @@ TEST_F(Cli, DefaultRenderWritesTermsAndStageTimes) {
     EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
   for (const char* stage :
        {"photon maps", "irradiance on the model", "G-buffer", "selective AA", "gather points",
-        "direct light", "final gather (lists)", "caustics", "composite"})
+        "emitted", "direct light", "final gather (lists)", "caustics", "composite"})
     EXPECT_NE(r.out.find(stage), std::string::npos) << stage << "\n" << r.out;
 }
 

@@ -1,12 +1,17 @@
 // The hard scenes of scenes/hard/ (written by its generate_hard.py): each rendered with
 // the defaults, validation on, and held to the stored path-traced reference within the
-// bound stated per scene, or, for the sealed room behind a 1 mm wall, to exact black.
+// relMSE bound stated per scene and with every term's image mean (its flux, which
+// relMSE hardly sees) within 1% or the stated bound; or, for the sealed room behind a
+// 1 mm wall, to exact black.
 #include <gtest/gtest.h>
 
 #include <sys/resource.h>
 
+#include <array>
 #include <cstdio>
 #include <ostream>
+#include <utility>
+#include <vector>
 
 #include "host/base/image.h"
 #include "host/base/metrics.h"
@@ -18,34 +23,79 @@
 namespace rg {
 namespace {
 
+constexpr int kTotal = RG_NUM_TERMS;  // in a case's bound lists: the total image
+
 struct HardCase {
   const char* scene;
-  double bound;            // on the relMSE of the total (or of each term in `terms`)
-  std::vector<int> terms;  // empty: the total
+  // relMSE bounds, of the total (kTotal) or of single terms.
+  std::vector<std::pair<int, double>> relmse;
+  // Every term's image mean and the total's must be within 1% of the reference's
+  // (FluxStats::mean_differs: 1% plus 3 sigma of the reference's noise, which
+  // variance.exr gives for the total), except the known biases listed here, each with
+  // its own bound on |mean ratio - 1|.
+  std::vector<std::pair<int, double>> mean_bounds = {};
+  // The reference path tracer hit the emitter too rarely for its emitted term to mean
+  // anything (tiny-light: 4 of 33M samples); that term is held to the analytic flux of
+  // the unhidden emitters instead, and the total to the reference's other terms plus it.
+  bool analytic_emitted = false;
 };
 
-// Regression bounds: about twice the relMSE each scene has at the defaults on this
-// machine (measured values in the comments; the issue 7 notes have them all). They say
-// "no worse than now"; the two cases that were wrong (thin wall, flipped wall) have
-// their own tests below, held to what is right.
+// relMSE bounds: about twice the relMSE each scene has at the defaults on this machine
+// (measured values in the comments; the issue 7 notes have them all). They say "no
+// worse than now"; the two cases that were wrong (thin wall, flipped wall) have their
+// own tests below, held to what is right. The mean bounds beyond 1% are regression
+// bounds too (about 1.5x the measured |ratio - 1|, in the comments): biases of the
+// direct, indirect and caustic estimates that the accuracy work has to remove.
 const HardCase kCases[] = {
-    {"flush-light", 0.003, {}},                 // 0.0013: the light in the ceiling's plane
-    {"coplanar-quads", 0.006, {}},              // 0.0031: z-fighting, same material
-    {"tiny-light", 0.004, {RG_TERM_DIRECT}},    // 0.0020: 1 mm^2 light (emitted: sub-pixel)
-    {"tiny-light", 0.002, {RG_TERM_INDIRECT}},  // 0.00084
-    {"large-light", 0.03, {}},       // 0.0155: direct from 64 points of a ceiling-sized light
-                                     // (direct 0.052, 0.025, 0.0053 at S = 64, 256, 1024)
-    {"grazing-light", 0.008, {}},    // 0.0042: 1 degree from edge-on, 1 mm from the wall
-    {"tir-slab", 0.012, {}},         // 0.0060 (the reference's own noise: 0.002)
-    {"nested-glass", 0.02, {}},      // 0.0093 (reference noise 0.002)
-    {"camera-in-glass", 0.004, {}},  // 0.0017
-    {"mirror-mirror", 0.008, {}},    // 0.0040: chains cut at depth 16 or weight 1e-3
-    {"degenerate", 0.004, {}},       // 0.0019: zero-area, needle, duplicate, non-manifold
+    {"flush-light", {{kTotal, 0.003}}},  // 0.00081: the light in the ceiling's plane
+    {"coplanar-quads",
+     {{kTotal, 0.006}},                             // 0.0026: z-fighting, same material
+     {{RG_TERM_INDIRECT, 0.09}, {kTotal, 0.017}}},  // indirect -4.2..-6.2%, total -1.1%
+    {"tiny-light",
+     {{RG_TERM_DIRECT, 0.004}, {RG_TERM_INDIRECT, 0.002}},  // 0.0020, 0.00084 (1 mm^2 light)
+     {},
+     true},
+    {"subpixel-light",
+     {{kTotal, 0.009}},  // 0.0047 (direct 0.0062: the light's grazing
+                         // near field; reference noise 7e-4)
+     {{RG_TERM_INDIRECT, 0.015}, {RG_TERM_CAUSTIC, 0.1}}},  // +0.7..+1.0%, -5.2..-6.8%
+    {"large-light",
+     {{kTotal, 0.03}},           // 0.0153: direct from 64 points of a ceiling-sized
+                                 // light (direct 0.052, 0.025, 0.0053 at S = 64,
+                                 // 256, 1024)
+     {{RG_TERM_DIRECT, 0.05}}},  // -2.2..-3.4%
+    {"grazing-light",
+     {{kTotal, 0.008}},           // 0.0032: 1 degree from edge-on, 1 mm from the wall
+     {{RG_TERM_DIRECT, 0.025}}},  // -1.6% (red) .. +1.05% (blue)
+    {"tir-slab",
+     {{kTotal, 0.012}},            // 0.0060 (the reference's own noise: 0.002)
+     {{RG_TERM_INDIRECT, 0.03}}},  // -1.3..-2.0%
+    {"nested-glass",
+     {{kTotal, 0.02}},             // 0.0088 (reference noise 0.002)
+     {{RG_TERM_CAUSTIC, 0.036}}},  // -1.7..-2.4%
+    {"camera-in-glass",
+     {{kTotal, 0.004}},                                    // 0.0017
+     {{RG_TERM_DIRECT, 0.018}, {RG_TERM_CAUSTIC, 0.06}}},  // -1.2%, +3.7..+4.0%
+    {"mirror-mirror",
+     {{kTotal, 0.008}},           // 0.0034: chains cut at depth 16 or weight 1e-3
+     {{RG_TERM_DIRECT, 0.026}}},  // -1.75%
+    {"degenerate",
+     {{kTotal, 0.004}},             // 0.0013: zero-area, needle, duplicate, non-manifold
+     {{RG_TERM_INDIRECT, 0.038}}},  // -1.8..-2.5%
 };
 
 // For gtest's test names and messages: the scene, not the struct's bytes.
 void PrintTo(const HardCase& c, std::ostream* os) {
   *os << c.scene;
+}
+
+const char* term_name(int t) {
+  return t == kTotal ? "total" : kTermNames[t];
+}
+
+// The mean of each channel, as a flux_stats against itself gives it.
+std::array<double, 3> image_mean(const Image& img) {
+  return flux_stats(img, img).mean;
 }
 
 class HardScene : public ::testing::TestWithParam<HardCase> {};
@@ -55,15 +105,33 @@ TEST_P(HardScene, MatchesReference) {
   const std::string dir = test::source_path(std::string("scenes/hard/") + c.scene);
   const Scene s = load_scene(dir);
   const RenderResult r = test::render_checked(s, RenderOptions());
-  if (c.terms.empty()) {
-    const double e = relmse(r.total, read_image(dir + "/reference/total.exr"));
-    std::printf("%s: total relMSE %.3g (bound %.3g)\n", c.scene, e, c.bound);
-    EXPECT_LT(e, c.bound) << c.scene;
+  auto image = [&](int t) -> const Image& { return t == kTotal ? r.total : r.terms[t]; };
+  auto reference = [&](int t) { return read_image(dir + "/reference/" + term_name(t) + ".exr"); };
+  for (const auto& [t, bound] : c.relmse) {
+    const double e = relmse(image(t), reference(t));
+    std::printf("%s: %s relMSE %.3g (bound %.3g)\n", c.scene, term_name(t), e, bound);
+    EXPECT_LT(e, bound) << c.scene << " " << term_name(t);
   }
-  for (int t : c.terms) {
-    const double e = relmse(r.terms[t], read_image(dir + "/reference/" + kTermNames[t] + ".exr"));
-    std::printf("%s: %s relMSE %.3g (bound %.3g)\n", c.scene, kTermNames[t], e, c.bound);
-    EXPECT_LT(e, c.bound) << c.scene << " " << kTermNames[t];
+  const Image variance = read_image(dir + "/reference/variance.exr");
+  for (int t = 0; t <= kTotal; ++t) {
+    double bound = 0.01;
+    for (const auto& [bt, b] : c.mean_bounds)
+      if (bt == t) bound = b;
+    Image ref = reference(t);
+    if (c.analytic_emitted && (t == RG_TERM_EMITTED || t == kTotal)) {
+      // The reference's emitted term replaced by the analytic one, spread evenly (only
+      // the mean is compared).
+      const Image ref_emitted = reference(RG_TERM_EMITTED);
+      const std::array<double, 3> flux = test::unhidden_emitter_flux(s, ref.height);
+      for (std::size_t p = 0; p < ref.pixels(); ++p)
+        for (int ch = 0; ch < 3; ++ch)
+          ref.rgb[3 * p + ch] += static_cast<float>(flux[ch] / static_cast<double>(ref.pixels())) -
+                                 ref_emitted.rgb[3 * p + ch];
+    }
+    const FluxStats f = flux_stats(image(t), ref, t == kTotal ? &variance : nullptr);
+    std::printf("%s: %s mean / reference %.4f %.4f %.4f (bound %.3g)\n", c.scene, term_name(t),
+                f.ratio(0), f.ratio(1), f.ratio(2), bound);
+    EXPECT_FALSE(f.mean_differs(bound)) << c.scene << " " << term_name(t) << " mean";
   }
 }
 
@@ -72,9 +140,30 @@ INSTANTIATE_TEST_SUITE_P(Scenes, HardScene, ::testing::ValuesIn(kCases),
                            std::string n;
                            for (const char* p = i.param.scene; *p; ++p)
                              if (*p != '-') n += *p;
-                           for (int term : i.param.terms) n += std::string("_") + kTermNames[term];
                            return n;
                          });
+
+// The light of subpixel-light covers about half a pixel at 64 x 64 directly and as
+// much in the mirror panel: the emitted term's image mean (resolution-independent: a
+// mean over the image plane) within 1% of the reference's at every resolution from
+// 32^2, where each image is a tenth of a pixel, to 512^2. The reference (131072 spp at
+// 64^2) saw the light in about 1.4e5 samples: its mean's own noise is about 0.3%. The
+// other terms do not change the emitted one, so they run at a fraction of their cost.
+TEST(HardScene, SubPixelLightsEmittedFluxHoldsAtEveryResolution) {
+  const std::string dir = test::source_path("scenes/hard/subpixel-light");
+  const Scene s = load_scene(dir);
+  const std::array<double, 3> ref = image_mean(read_image(dir + "/reference/emitted.exr"));
+  RenderOptions o;
+  o.photons.global_photons = o.photons.caustic_photons = 1000;
+  o.light_samples = 1;
+  o.directions = 4;
+  for (int res : {32, 64, 128, 256, 512}) {
+    o.width = o.height = res;
+    const std::array<double, 3> m = image_mean(test::render_checked(s, o).terms[RG_TERM_EMITTED]);
+    std::printf("subpixel-light %dx%d: emitted mean / reference %.4f\n", res, res, m[0] / ref[0]);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(m[c] / ref[c], 1.0, 0.01) << res << " " << c;
+  }
+}
 
 // A lit room and a sealed dark one share a 1 mm wall; the camera is in the dark one.
 // Light can reach it by no path, so every term must be exactly zero.

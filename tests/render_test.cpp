@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <glm/glm.hpp>
+#include <map>
 #include <sstream>
 
 #include "host/base/image.h"
@@ -60,9 +61,12 @@ TEST(Render, CornellBoxDirectMatchesReferenceAndFallsWithS) {
 }
 
 // The emitted term is exact wherever a pixel is all light or all not light (the
-// reference's emitted term has no noise there: every sample sees the same emitter);
-// over the whole image what is left is pixel sampling on the light's edges, which
-// falls as 1/spp (0.0063, 0.0036, 0.00075 at 1, 4, 16 spp on cornell-caustics).
+// reference's emitted term has no noise there: every sample sees the same emitter).
+// Over the whole image, the light seen directly and in a mirror is exact per pixel
+// (emitter_images.h), so on cornell-box what is left is the reference's noise on the
+// light's edge pixels (measured 2.2e-7; 8.3e-5 when pixels were sampled); on
+// cornell-caustics the light seen through the glass sphere, sampled per pixel
+// (measured 6.7e-4; 1.9e-3 before).
 void expect_emitted_matches(const Image& x, const Image& ref, double whole_bound) {
   std::size_t smooth = 0, off = 0;
   for (int y = 1; y + 1 < ref.height; ++y)
@@ -131,12 +135,31 @@ TermErrors term_errors(const char* name, const RenderResult& r) {
   return e;
 }
 
+// Every term's image mean and the total's against the reference's: within 0.5% (plus 3
+// sigma of the reference's noise, for the total) or the bound given, a known bias of
+// that term's estimate held where it is (about 1.5x what it measures) until the
+// accuracy work removes it.
+void expect_means_match(const char* name, const RenderResult& r,
+                        const std::map<int, double>& biased = {}) {
+  const Image variance = ref_term(name, "variance");
+  for (int t = 0; t <= RG_NUM_TERMS; ++t) {
+    const bool total = t == RG_NUM_TERMS;
+    const char* term = total ? "total" : kTermNames[t];
+    const double bound = biased.count(t) ? biased.at(t) : 0.005;
+    const FluxStats f =
+        flux_stats(total ? r.total : r.terms[t], ref_term(name, term), total ? &variance : nullptr);
+    std::printf("%s: %s mean / reference %.4f %.4f %.4f (bound %.3g)\n", name, term, f.ratio(0),
+                f.ratio(1), f.ratio(2), bound);
+    EXPECT_FALSE(f.mean_differs(bound)) << name << " " << term << " mean";
+  }
+}
+
 // Default settings on cornell-box: every term and the total against the reference,
 // and the final gather against the provisional indirect term it replaced.
 TEST(Render, CornellBoxTermsMatchReference) {
   Scene s = load_scene(test::source_path("scenes/cornell-box"));
   RenderResult r = render_checked(s, RenderOptions());
-  expect_emitted_matches(r.terms[RG_TERM_EMITTED], ref_term("cornell-box", "emitted"), 0.0005);
+  expect_emitted_matches(r.terms[RG_TERM_EMITTED], ref_term("cornell-box", "emitted"), 5e-7);
   for (float v : r.terms[RG_TERM_CAUSTIC].rgb) ASSERT_EQ(v, 0.0f);  // no mirror or glass
   const TermErrors e = term_errors("cornell-box", r);
   const double prov = relmse(provisional_indirect(s, r), ref_term("cornell-box", "indirect"));
@@ -145,20 +168,25 @@ TEST(Render, CornellBoxTermsMatchReference) {
   EXPECT_LT(e.indirect, 0.003);
   EXPECT_LT(e.indirect, prov);
   EXPECT_LT(e.total, 0.005);
+  expect_means_match("cornell-box", r, {{RG_TERM_INDIRECT, 0.013}});  // +0.34..+0.85%
 }
 
-// cornell-caustics at defaults: direct, emitted (light seen in the mirror and through
-// the glass, by deterministic specular chains), caustic (bound 0.002: 4x the
-// reference's own caustic noise, halves relMSE 5.4e-4), indirect and total.
+// cornell-caustics at defaults: direct, emitted (the light seen in the mirror sphere and
+// on the glass one exactly per pixel, through the glass by deterministic specular
+// chains per pixel sample), caustic (bound 0.002: 4x the reference's own caustic
+// noise, halves relMSE 5.4e-4), indirect and total.
 TEST(Render, CornellCausticsTermsMatchReference) {
   Scene s = load_scene(test::source_path("scenes/cornell-caustics"));
   RenderResult r = render_checked(s, RenderOptions());
-  expect_emitted_matches(r.terms[RG_TERM_EMITTED], ref_term("cornell-caustics", "emitted"), 0.006);
+  expect_emitted_matches(r.terms[RG_TERM_EMITTED], ref_term("cornell-caustics", "emitted"), 0.001);
   const TermErrors e = term_errors("cornell-caustics", r);
   EXPECT_LT(e.direct, 0.002);
   EXPECT_LT(e.caustic, 0.002);
   EXPECT_LT(e.indirect, 0.004);
   EXPECT_LT(e.total, 0.01);
+  // direct +0.6..+0.9%, indirect +0.8..+0.9%, caustic -0.8..-1.3%
+  expect_means_match("cornell-caustics", r,
+                     {{RG_TERM_DIRECT, 0.014}, {RG_TERM_INDIRECT, 0.014}, {RG_TERM_CAUSTIC, 0.02}});
 }
 
 // The final gather's indirect term converges as the directions D and the resolution R

@@ -96,6 +96,42 @@ std::string source_path(const std::string& rel) {
   return std::string(RASTERGI_SOURCE_DIR) + "/" + rel;
 }
 
+std::array<double, 3> unhidden_emitter_flux(const Scene& s, int height) {
+  const CameraDesc& c = s.camera;
+  const D3 eye{c.eye.x, c.eye.y, c.eye.z};
+  D3 f = sub({c.look_at.x, c.look_at.y, c.look_at.z}, eye);
+  const double fl = std::sqrt(dot(f, f));
+  for (double& x : f) x /= fl;
+  const double th = std::tan(c.fov_y_deg * M_PI / 360.0);
+  const double per_sr = double(height) * height / (4.0 * th * th);
+  std::array<double, 3> flux{};
+  for (std::size_t i = 0; i < s.triangles.size(); ++i) {
+    const RgMaterial& m = s.materials[s.tri_material[i]];
+    const RgTriangle& t = s.triangles[i];
+    const D3 v0 = d3(t.v0), e1 = sub(d3(t.v1), v0), e2 = sub(d3(t.v2), d3(t.v1));
+    D3 n = cross(e1, sub(d3(t.v2), v0));
+    const double twice_area = std::sqrt(dot(n, n));
+    if (twice_area == 0.0) continue;
+    for (double& x : n) x /= twice_area;
+    if (dot(n, sub(eye, v0)) <= 0.0) continue;  // one-sided
+    // p(a, b) = v0 + a e1 + a b e2 over the unit square: dA = twice_area * a da db.
+    const int k = 64;
+    double sum = 0.0;
+    for (int ia = 0; ia < k; ++ia)
+      for (int ib = 0; ib < k; ++ib) {
+        const double a = (ia + 0.5) / k, b = (ib + 0.5) / k;
+        D3 p;
+        for (int j = 0; j < 3; ++j) p[j] = v0[j] + a * e1[j] + a * b * e2[j];
+        const D3 d = sub(p, eye);
+        const double r = std::sqrt(dot(d, d));
+        const double cos_e = -dot(n, d) / r, cos_c = dot(f, d) / r;
+        sum += cos_e / (r * r * cos_c * cos_c * cos_c) * twice_area * a / (k * k);
+      }
+    for (int j = 0; j < 3; ++j) flux[j] += m.emission[j] * sum * per_sr;
+  }
+  return flux;
+}
+
 Scene furnace_box(const std::string& mtl) {
   MemoryFiles f = furnace_scene("", 16, 1);
   f.files["f/f.mtl"] = mtl;

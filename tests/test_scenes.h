@@ -59,6 +59,14 @@ std::optional<CpuHit> ray_triangle(const RgTriangle& tri, D3 o, D3 d);
 // rasterizer or a float kernel, so it serves as the truth.
 CpuHit cpu_cast(const std::vector<RgTriangle>& tris, D3 o, D3 d);
 
+// Le times the image-plane area, in pixels of an image `height` pixels high (any width:
+// pixels are square), of every emissive
+// triangle whose front faces the camera, as if nothing hid it and all of it were in
+// the image: the integral over each triangle of Le cos(theta_e) / (r^2 cos^3(theta_c))
+// times H^2 / (4 tan^2(fov_y / 2)) (pixels per solid angle), by the midpoint rule on
+// 64 x 64 cells of the triangle; no clipping, so it checks the emitters' images.
+std::array<double, 3> unhidden_emitter_flux(const Scene& s, int height);
+
 // Validation messages, one a line, for a failure message.
 std::string joined(const std::vector<std::string>& lines);
 

@@ -24,6 +24,58 @@ ErrorStats compare_images(const Image& x, const Image& ref) {
   return {std::sqrt(se / n), rel / n};
 }
 
+double FluxStats::ratio(int c) const {
+  if (ref_mean[c] == 0.0) return mean[c] == 0.0 ? 1.0 : INFINITY;
+  return mean[c] / ref_mean[c];
+}
+
+double FluxStats::worst_ratio_error() const {
+  double worst = 0.0;
+  for (int c = 0; c < 3; ++c)
+    if (ref_mean[c] != 0.0) worst = std::max(worst, std::abs(ratio(c) - 1.0));
+  return worst;
+}
+
+bool FluxStats::mean_differs(double tolerance) const {
+  for (int c = 0; c < 3; ++c) {
+    const double sigma = ref_mean_sigma ? (*ref_mean_sigma)[c] : 0.0;
+    if (std::abs(mean[c] - ref_mean[c]) > tolerance * std::abs(ref_mean[c]) + 3.0 * sigma)
+      return true;
+  }
+  return false;
+}
+
+FluxStats flux_stats(const Image& x, const Image& ref, const Image* variance) {
+  compare_images(x, ref);  // the size check
+  if (variance && (variance->width != ref.width || variance->height != ref.height))
+    throw Error("the reference's variance image is " + std::to_string(variance->width) + "x" +
+                std::to_string(variance->height) + ", the reference " + std::to_string(ref.width) +
+                "x" + std::to_string(ref.height));
+  FluxStats f;
+  std::array<double, 3> var{};
+  for (std::size_t p = 0; p < x.pixels(); ++p)
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t i = 3 * p + c;
+      f.mean[c] += x.rgb[i];
+      f.ref_mean[c] += ref.rgb[i];
+      if (variance) var[c] += variance->rgb[i];
+      const double d = std::abs(static_cast<double>(x.rgb[i]) - ref.rgb[i]);
+      if (d > f.max_abs_error) {
+        f.max_abs_error = d;
+        f.max_x = static_cast<int>(p % static_cast<std::size_t>(x.width));
+        f.max_y = static_cast<int>(p / static_cast<std::size_t>(x.width));
+      }
+    }
+  const double n = static_cast<double>(x.pixels());
+  for (int c = 0; c < 3; ++c) {
+    f.mean[c] /= n;
+    f.ref_mean[c] /= n;
+    var[c] = std::sqrt(var[c]) / n;  // pixels are independent: Var(mean) = sum Var / n^2
+  }
+  if (variance) f.ref_mean_sigma = var;
+  return f;
+}
+
 double relmse(const Image& x, const Image& ref) {
   return compare_images(x, ref).relmse;
 }

@@ -17,6 +17,7 @@
 #include "host/stages/direct/light_samples.h"
 #include "host/stages/gather/gather_directions.h"
 #include "host/stages/photons/photon_stage.h"
+#include "host/stages/primary/emitter_images.h"
 #include "host/stages/primary/gbuffer_pass.h"
 #include "vk/scene_geometry.h"
 
@@ -197,9 +198,21 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
 
   clock.begin("gather points");
   GatherSet gs = make_gather_points(cl, cs, scene, primary.hits, primary.samples, w, h, o.gather);
-  r.terms[RG_TERM_EMITTED] = std::move(gs.emitted);
   r.gather_points = gs.points.size();
   clock.end(gs.count_seconds + gs.write_seconds);
+
+  // The emitted term: lights seen directly or in one reflection exactly per pixel, the
+  // rest of the specular chains at many sub-pixel samples.
+  clock.begin("emitted");
+  const EmitterImages ei = emitter_images(cl, cs, scene, w, h, o.seed);
+  const ChainEmission ce =
+      chain_emission(cl, cs, scene, primary.hits, primary.samples, w, h, o.gather, o.seed);
+  r.terms[RG_TERM_EMITTED] = ei.emitted;
+  for (std::size_t i = 0; i < ce.emitted.rgb.size(); ++i)
+    r.terms[RG_TERM_EMITTED].rgb[i] += ce.emitted.rgb[i];
+  r.emitter_pieces = ei.pieces;
+  r.chain_emission_pixels = ce.pixels;
+  clock.end(ei.device_seconds + ce.device_seconds);
 
   const auto overlap_start = Clock::now();
   StageTime caustic_time;
@@ -264,6 +277,9 @@ void write_render(const std::string& dir, const Scene& scene, const RenderResult
   j["overlap_seconds"] = r.overlap_seconds;
   j["seed"] = o.seed;
   j["gather_points"] = r.gather_points;
+  j["emitted"] = {{"emitter_pieces", r.emitter_pieces},
+                  {"chain_pixels", r.chain_emission_pixels},
+                  {"chain_samples", o.gather.emission_samples}};
   j["seconds"] = r.seconds;
   for (const StageTime& s : r.stages)
     j["stages"].push_back(

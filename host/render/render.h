@@ -50,8 +50,10 @@ struct RenderResult {
   Image total;
   std::vector<StageTime> stages;
   std::size_t gather_points = 0, light_samples = 0, aa_pixels = 0;
-  std::vector<std::uint8_t> aa_mask;  // the pixels selective AA gave extra samples
-  double overlap_seconds = 0.0;       // wall time from the caustics' start to both finishing
+  std::size_t emitter_pieces = 0;         // pixel pieces of the emitters' images (emitter_images.h)
+  std::size_t chain_emission_pixels = 0;  // pixels whose chains' emission was sampled
+  std::vector<std::uint8_t> aa_mask;      // the pixels selective AA gave extra samples
+  double overlap_seconds = 0.0;           // wall time from the caustics' start to both finishing
   std::size_t global_photons = 0, caustic_photons = 0, irradiance_samples = 0;
   std::uint32_t gather_layers = 0;
   std::uint64_t gather_peak_bytes = 0;

@@ -4,7 +4,7 @@
 Each is a 1 m room (or two) with one thing known to break rasterization-based global
 illumination: a 1 mm wall between a lit and an unlit room, a light flush with the
 ceiling, coplanar quads, a 1 mm^2 light, a light as large as the ceiling, a light
-edge-on to a wall, a glass slab (total internal reflection), a glass sphere inside a
+edge-on to a wall, a light smaller than a pixel seen directly and in a mirror, a glass slab (total internal reflection), a glass sphere inside a
 glass sphere, two facing mirrors, the camera inside glass, degenerate triangles, a
 wall wound the wrong way. Faces are counter-clockwise seen from their front: room
 walls face in, objects face out, lights face where they shine.
@@ -144,6 +144,26 @@ def main():
     solid_box(o, "block", "white", (0.2, 0, 0.3), (0.5, 0.4, 0.6))
     write("large-light", o, MTL + light_mtl(LIGHT_POWER_KE * 0.25 ** 2),
           "The whole ceiling is the light, with the power of a 0.25 m x 0.25 m one.")
+
+    # A 19 mm light, smaller than a pixel at 64 x 64, seen directly and in a mirror panel
+    # on the right wall (its image there is as small): the room's only light. A pixel
+    # centre rarely falls on either image, so sampled pixels lose both. The panel sends
+    # the light it reflects out of the open front, so the path-traced reference has no
+    # caustic of a tiny light to converge (it cannot aim at a light through a mirror).
+    o = lit_room()
+    o.group("mirror_panel", "mirror")
+    o.polygon(orient([(0.998, 0.6, 0.3), (0.998, 0.9, 0.3), (0.998, 0.9, 0.65),
+                      (0.998, 0.6, 0.65)], (0.5, 0.5, 0.5)))
+    solid_box(o, "block", "white", (0.2, 0, 0.4), (0.45, 0.3, 0.65))
+    n = (0.0, -0.3 / math.hypot(0.3, 1.0), -1.0 / math.hypot(0.3, 1.0))
+    u, v = (1.0, 0.0, 0.0), (0.0, n[2], -n[1])  # both across n
+    c, h = (0.88, 0.75, 0.9), 0.0095
+    q = [tuple(c[i] + su * h * u[i] + sv * h * v[i] for i in range(3))
+         for su, sv in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+    o.group("light", "light")
+    o.polygon(orient(q, tuple(c[i] + n[i] for i in range(3))))
+    write("subpixel-light", o, MTL + light_mtl(LIGHT_POWER_KE * 0.25 ** 2 / 0.019 ** 2),
+          "A 19 mm light facing the camera, seen directly and in a mirror panel.")
 
     # A light 1 mm from the red wall and tilted 1 degree from edge-on to it.
     o = lit_room()

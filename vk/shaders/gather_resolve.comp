@@ -172,8 +172,10 @@ vec3 lattice_at(uint first, uint n, float b1, float b2) {
   uint i = min(uint(x), n - 1u);
   uint j = min(uint(y), n - 1u - i);
   float fx = x - float(i), fy = y - float(j);
+  // On the last row fx + fy can pass 1 by rounding: a negative weight, and a negative
+  // irradiance where (i, j) is the brightest sample.
   if (fx + fy <= 1.0 || i + j + 1u >= n)
-    return (1.0 - fx - fy) * lattice_sample(first, n, i, j) +
+    return max(1.0 - fx - fy, 0.0) * lattice_sample(first, n, i, j) +
            fx * lattice_sample(first, n, i + 1u, j) + fy * lattice_sample(first, n, i, j + 1u);
   return (fx + fy - 1.0) * lattice_sample(first, n, i + 1u, j + 1u) +
          (1.0 - fx) * lattice_sample(first, n, i, j + 1u) +

@@ -140,8 +140,10 @@ glm::vec3 IrradianceLattice::at(int tri, float b1, float b2, bool back) const {
     const float* p = e + 3 * lattice_index(n, a, b);
     return glm::vec3(p[0], p[1], p[2]);
   };
-  if (fx + fy <= 1.0f || i + j + 1 >= n)  // lower sub-triangle (i,j) (i+1,j) (i,j+1)
-    return (1.0f - fx - fy) * E(i, j) + fx * E(i + 1, j) + fy * E(i, j + 1);
+  // Lower sub-triangle (i,j) (i+1,j) (i,j+1). On the last row fx + fy can pass 1 by
+  // rounding: the weight of (i,j) held at 0 keeps the irradiance from going negative.
+  if (fx + fy <= 1.0f || i + j + 1 >= n)
+    return std::max(1.0f - fx - fy, 0.0f) * E(i, j) + fx * E(i + 1, j) + fy * E(i, j + 1);
   // upper sub-triangle (i+1,j+1) (i,j+1) (i+1,j)
   return (fx + fy - 1.0f) * E(i + 1, j + 1) + (1.0f - fx) * E(i, j + 1) + (1.0f - fy) * E(i + 1, j);
 }

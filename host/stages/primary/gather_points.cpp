@@ -1,7 +1,8 @@
-// The two gather-point launches and the per-pixel emitted image.
+// The two gather-point launches, and the emission along specular chains.
 #include "host/stages/primary/gather_points.h"
 
 #include <cmath>
+#include <cstdint>
 #include <random>
 
 #include "host/base/error.h"
@@ -69,7 +70,6 @@ GatherSet make_gather_points(const ClContext& cl, const ClScene& cs, const Scene
   if (texels.size() != samples.size())
     throw Error("internal error: gather points need one texel per camera sample");
   GatherSet out;
-  out.emitted = Image(width, height);
   if (samples.empty()) return out;
   const RgCamera cam = make_camera(scene.camera, width, height);
   const RgGatherParams p = gather_params(cs, samples.size(), width, height, gs);
@@ -100,20 +100,59 @@ GatherSet make_gather_points(const ClContext& cl, const ClScene& cs, const Scene
     total += k;
   }
   out.points.resize(total);
-  std::vector<float> emitted(4 * n);
   ClKernel kw = make_kernel(prog, "gather_write");
   ClMem off = cl.upload(offsets);
   ClMem pts = cl.buffer(std::max<std::size_t>(total, 1) * sizeof(RgGatherPoint), CL_MEM_WRITE_ONLY);
-  ClMem em = cl.buffer(n * 4 * sizeof(float), CL_MEM_WRITE_ONLY);
   set_args(kw, cs.tris, cs.nodes, cs.prim_index, s2b, cs.tri_material, cs.materials, cam_buf, prm,
-           tex, smp, off, pts, em);
+           tex, smp, off, pts);
   out.write_seconds = cl.run(kw, n);
   if (total) cl.read(pts, out.points.data(), total * sizeof(RgGatherPoint));
-  cl.read(em, emitted.data(), emitted.size() * sizeof(float));
-  for (std::size_t i = 0; i < n; ++i) {
-    float* px = out.emitted.rgb.data() + 3 * static_cast<std::size_t>(samples[i].pixel);
-    for (int c = 0; c < 3; ++c) px[c] += emitted[4 * i + c];
+  return out;
+}
+
+ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene& scene,
+                             const std::vector<RgPrimaryHit>& texels,
+                             const std::vector<RgCameraSample>& samples, int width, int height,
+                             const GatherSettings& gs, unsigned seed) {
+  if (texels.size() != samples.size())
+    throw Error("internal error: chain emission needs one texel per camera sample");
+  ChainEmission out;
+  out.emitted = Image(width, height);
+  const std::size_t npx = static_cast<std::size_t>(width) * height;
+  std::vector<std::uint8_t> specular(npx, 0);
+  for (std::size_t i = 0; i < texels.size(); ++i) {
+    const rg_u32 t = texels[i].triangle;
+    if (t == RG_NO_TRIANGLE) continue;
+    if (scene.materials[scene.tri_material[t]].type != RG_MAT_DIFFUSE)
+      specular[static_cast<std::size_t>(samples[i].pixel)] = 1;
   }
+  std::vector<rg_u32> pixels;
+  for (std::size_t p = 0; p < npx; ++p)
+    if (specular[p]) pixels.push_back(static_cast<rg_u32>(p));
+  out.pixels = pixels.size();
+  if (pixels.empty() || gs.emission_samples == 0 || gs.max_depth == 0) return out;
+  const RgCamera cam = make_camera(scene.camera, width, height);
+  const RgGatherParams p = gather_params(cs, pixels.size(), width, height, gs);
+  std::vector<int> scene_to_bvh(cs.arrays.bvh.prim_index.size());
+  for (std::size_t i = 0; i < scene_to_bvh.size(); ++i)
+    scene_to_bvh[cs.arrays.bvh.prim_index[i]] = static_cast<int>(i);
+  ClProgram prog = cl.build("gather_points.cl");
+  ClKernel k = make_kernel(prog, "chain_emission");
+  ClMem s2b = cl.upload(scene_to_bvh);
+  ClMem cam_buf = cl.buffer(sizeof cam, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &cam);
+  ClMem prm = cl.buffer(sizeof p, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &p);
+  ClMem px = cl.upload(pixels);
+  ClMem jit = cl.upload(pixel_jitter(gs.emission_samples, seed ^ 0x5eedu));
+  ClMem em = cl.buffer(pixels.size() * 4 * sizeof(float), CL_MEM_WRITE_ONLY);
+  const rg_u32 spp = gs.emission_samples;
+  set_args(k, cs.tris, cs.nodes, cs.prim_index, s2b, cs.tri_material, cs.materials, cam_buf, prm,
+           px, jit, spp, static_cast<rg_u32>(seed), em);
+  out.device_seconds = cl.run(k, pixels.size());
+  std::vector<float> e(4 * pixels.size());
+  cl.read(em, e.data(), e.size() * sizeof(float));
+  for (std::size_t i = 0; i < pixels.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      out.emitted.rgb[3 * static_cast<std::size_t>(pixels[i]) + c] = e[4 * i + c];
   return out;
 }
 

@@ -1,5 +1,6 @@
 // Gather points (cl/gather_points.cl): from the G-buffer's texels, following the
-// specular chains of mirror and glass pixels, plus the emitted term met on the way.
+// specular chains of mirror and glass pixels; and the emission those chains meet
+// beyond what the emitters' images count (emitter_images.h), at many sub-pixel samples.
 #pragma once
 
 #include <vector>
@@ -15,12 +16,21 @@ namespace rg {
 struct GatherSettings {
   unsigned max_depth = 16;   // specular bounces along a chain
   float min_weight = 1e-3f;  // branches carrying less than this (of one sample) are cut
+  // Sub-pixel samples per pixel of the emission seen along specular chains (through
+  // glass, or after two or more reflections), in every pixel where a camera sample
+  // sees a mirror or glass first.
+  unsigned emission_samples = 64;
 };
 
 struct GatherSet {
-  std::vector<RgGatherPoint> points;  // by texel, then along each texel's chain
-  Image emitted;                      // the emitted term, per pixel (mean over samples)
+  std::vector<RgGatherPoint> points;                // by texel, then along each texel's chain
   double count_seconds = 0.0, write_seconds = 0.0;  // device time of the two launches
+};
+
+struct ChainEmission {
+  Image emitted;           // per pixel: the mean over its sub-pixel samples
+  std::size_t pixels = 0;  // pixels sampled
+  double device_seconds = 0.0;
 };
 
 // texels[i] is the first surface camera sample samples[i] sees (from the G-buffer or
@@ -29,6 +39,15 @@ GatherSet make_gather_points(const ClContext& cl, const ClScene& cs, const Scene
                              const std::vector<RgPrimaryHit>& texels,
                              const std::vector<RgCameraSample>& samples, int width, int height,
                              const GatherSettings& settings);
+
+// The emitted term along specular chains beyond what the emitters' images count
+// (emitter_images.h): `settings.emission_samples` stratified sub-pixel chains in each
+// pixel where one of `samples` (with its first surface in `texels`) sees a mirror or
+// glass. Chains are walked as make_gather_points walks them, writing no points.
+ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene& scene,
+                             const std::vector<RgPrimaryHit>& texels,
+                             const std::vector<RgCameraSample>& samples, int width, int height,
+                             const GatherSettings& settings, unsigned seed);
 
 // The first surface of each camera sample by ray tracing in OpenCL: what a G-buffer
 // texel holds, for samples no G-buffer pass rendered (selective anti-aliasing).
