@@ -3,8 +3,9 @@
  * clipping, which part of each pixel an emitter covers, directly or through one planar
  * reflection; each sample here says whether its camera ray really gets there: not
  * hidden before the reflector, nor between reflector and emitter, nor before the
- * emitter. A tie (a surface in the emitter's plane, as a light laid on a ceiling) goes
- * to the emitter: an occluder must be a ray epsilon in front of it. */
+ * emitter. A tie (a surface in the reflector's or the emitter's plane, as a light laid on
+ * a ceiling) goes to the reflector or emitter: an occluder must be a ray epsilon in front
+ * of it. A second copy of the same triangle is left out on the host. */
 #include "bvh_traverse.h"
 #include "sampling.h"
 #include "shared_types.h"

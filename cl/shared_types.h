@@ -138,7 +138,8 @@ typedef struct RgLightSample {
 typedef struct RgPrimaryHit {
   rg_u32 triangle; /* scene triangle index, or RG_NO_TRIANGLE */
   float b1, b2;    /* barycentrics of v1 and v2 */
-  float t;         /* distance along the camera ray, or -1 */
+  float t;         /* -1 for a miss; else the G-buffer's depth along the view axis, or a
+                      traced sample's distance along its ray (no stage reads it) */
 } RgPrimaryHit;
 
 /* Where a camera sample is: its pixel, its sub-pixel position and its share of the

@@ -2,8 +2,9 @@
 // that names the file and line, field or object, and leave no output behind. And one
 // good run of each subcommand.
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
+#include <unistd.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -90,12 +91,44 @@ TEST_F(Cli, DefaultRenderWritesTermsAndStageTimes) {
           " --spp 1 --width 32 --height 32 --photons 10000 --light-samples 4 --directions 16");
   ASSERT_EQ(r.code, 0) << r.out;
   for (const char* f : {"total.png", "total.exr", "emitted.exr", "direct.exr", "caustic.exr",
-                        "indirect.exr", "render.json"})
+                        "indirect.exr", "albedo.exr", "normal.exr", "depth.exr", "render.json"})
     EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
   for (const char* stage :
        {"photon maps", "irradiance on the model", "G-buffer", "selective AA", "gather points",
         "emitted", "direct light", "final gather (lists)", "caustics", "composite"})
     EXPECT_NE(r.out.find(stage), std::string::npos) << stage << "\n" << r.out;
+}
+
+// An output folder that cannot be written fails before any work: before the scene is
+// even read (the scene named here does not exist, and that is not what is reported).
+TEST_F(Cli, UnwritableOutputFolderFailsFirst) {
+  write("a_file", "x");
+  for (const char* cmd : {"render", "reference", "photons", "bench"}) {
+    const Result r = run(std::string(cmd) + " " + path("nope.json") + " -o " + path("a_file/out"));
+    EXPECT_EQ(r.code, 1) << cmd << ": " << r.out;
+    EXPECT_NE(r.out.find(path("a_file/out") + ": cannot create output folder"), std::string::npos)
+        << cmd << ": " << r.out;
+    EXPECT_EQ(r.out.find("nope.json"), std::string::npos) << cmd << ": " << r.out;
+  }
+  if (geteuid() != 0) {  // root writes anywhere
+    fs::create_directories(dir_ / "locked");
+    fs::permissions(dir_ / "locked", fs::perms::owner_read | fs::perms::owner_exec);
+    const Result r = run("render " + path("nope.json") + " -o " + path("locked"));
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_NE(r.out.find(path("locked") + ": cannot write into the output folder"),
+              std::string::npos)
+        << r.out;
+    fs::permissions(dir_ / "locked", fs::perms::owner_all);
+  }
+}
+
+// A folder where the mesh file belongs is named as a folder (it used to read as an
+// empty OBJ without a material library).
+TEST_F(Cli, FolderGivenAsTheMeshFile) {
+  fs::create_directories(dir_ / "mesh.obj");
+  std::string j = kGoodJson;
+  write("scene.json", j.replace(j.find("s.obj"), 5, "mesh.obj"));
+  expect_error({"mesh.obj: is a folder, not a file"});
 }
 
 TEST_F(Cli, MissingSceneFile) {

@@ -168,14 +168,24 @@ TEST(EmitterImages, LightSeenInAMirrorHasTheMirrorImagesFlux) {
   // Mirrored in z = -1 (z -> -2 - z), u and v swapped so that it faces +z.
   Scene image = base_scene(s.materials[kWall]);
   add_quad(image, {o.x, o.y, -2.0 - o.z}, v, u, kLight);
+  // The same mirror again, wound the other way in the same plane (a two-sided mirror
+  // modelled as two triangles a side): the light must still be reflected once.
+  Scene twice = s;
+  add_quad(twice, {-3, -3, -1}, {0, 6, 0}, {6, 0, 0}, kWall);
   ClContext cl;
-  const ClScene cs(cl, s);
-  for (int res : {32, 128, 512}) {
-    const EmitterImages e = emitter_images(cl, cs, s, res, res, 1);
-    std::array<double, 3> flux = test::unhidden_emitter_flux(lights_of(image), res);
-    for (int c = 0; c < 3; ++c) flux[c] *= rho[c];
-    expect_flux(e.emitted, flux, 1e-4, "mirror image");
+  for (const Scene* scene : {&s, &twice}) {
+    const ClScene cs(cl, *scene);
+    for (int res : {32, 128, 512}) {
+      const EmitterImages e = emitter_images(cl, cs, *scene, res, res, 1);
+      std::array<double, 3> flux = test::unhidden_emitter_flux(lights_of(image), res);
+      for (int c = 0; c < 3; ++c) flux[c] *= rho[c];
+      expect_flux(e.emitted, flux, 1e-4, scene == &s ? "mirror image" : "doubled mirror");
+    }
   }
+  // Chains of depth 0 see no reflection.
+  const ClScene cs(cl, s);
+  EXPECT_EQ(image_sum(emitter_images(cl, cs, s, 64, 64, 1, {.reflections = false}).emitted),
+            glm::dvec3(0.0));
 }
 
 }  // namespace

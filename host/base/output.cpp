@@ -1,6 +1,8 @@
 // Output folders, text files and term images.
 #include "host/base/output.h"
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -12,6 +14,17 @@ void make_output_dir(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw Error(dir + ": cannot create output folder: " + ec.message());
+}
+
+void check_output_dir(const std::string& dir) {
+  make_output_dir(dir);
+  const std::filesystem::path probe = std::filesystem::path(dir) / ".rastergi-write-test";
+  std::ofstream f(probe, std::ios::binary);
+  const int err = errno;
+  if (!f) throw Error(dir + ": cannot write into the output folder: " + std::strerror(err));
+  f.close();
+  std::error_code ec;
+  std::filesystem::remove(probe, ec);
 }
 
 void write_text(const std::string& path, const std::string& text) {

@@ -19,6 +19,10 @@ using TermImages = std::array<Image, RG_NUM_TERMS>;
 // Creates `dir` and its parents; throws rg::Error naming it when that fails.
 void make_output_dir(const std::string& dir);
 
+// Creates `dir` and makes sure a file can be written in it, so that a command fails at
+// once rather than after its work; throws rg::Error naming it and the reason.
+void check_output_dir(const std::string& dir);
+
 // Writes `text` to `path` (creating its folder); throws rg::Error naming it on failure.
 void write_text(const std::string& path, const std::string& text);
 

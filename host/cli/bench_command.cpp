@@ -55,6 +55,7 @@ int run_scaling_mode(const BenchArgs& a, const Common& c, vk::Context& vk, const
 }
 
 int run_bench_command(BenchArgs& a, const Common& c) {
+  check_output_dir(a.out);
   if (a.partitions) {
     PartitionSettings ps;
     if (!a.scene.empty()) ps.child_args.push_back(a.scene);

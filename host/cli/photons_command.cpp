@@ -47,6 +47,7 @@ void print_stage(const PhotonStage& st) {
 }
 
 int run_photons(const PhotonArgs& a, const Common& c) {
+  check_output_dir(a.out);
   const Scene scene = load(a.scene, c);
   const ClContext cl({c.cl_device});
   announce(scene, cl);

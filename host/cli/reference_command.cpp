@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "host/base/error.h"
+#include "host/base/output.h"
 #include "host/cli/command.h"
 #include "host/reference/path_tracer.h"
 
@@ -42,6 +43,7 @@ struct ReferenceArgs {
 };
 
 int run_reference(const ReferenceArgs& a, const Common& c) {
+  check_output_dir(a.out);
   std::signal(SIGINT, on_sigint);
   const Scene scene = load(a.scene, c);
   const ClContext cl({c.cl_device});

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "host/base/output.h"
 #include "host/cli/command.h"
 #include "host/cli/render_flags.h"
 #include "host/render/render.h"
@@ -16,6 +17,7 @@ struct RenderArgs {
 };
 
 int run_render(const RenderArgs& a, const Common& c) {
+  check_output_dir(a.out);
   const Scene scene = load(a.scene, c);
   const ClContext cl({c.cl_device});
   vk::Context vk({c.vk_device, false});
@@ -37,7 +39,7 @@ int run_render(const RenderArgs& a, const Common& c) {
       r.gather_points, r.light_samples, r.global_photons, r.caustic_photons, r.seconds);
   std::printf(
       "wrote %s/{total.exr,total.png,emitted.exr,direct.exr,caustic.exr,indirect.exr,"
-      "render.json}\n",
+      "albedo.exr,normal.exr,depth.exr,render.json}\n",
       a.out.c_str());
   return 0;
 }

@@ -199,12 +199,14 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   clock.begin("gather points");
   GatherSet gs = make_gather_points(cl, cs, scene, primary.hits, primary.samples, w, h, o.gather);
   r.gather_points = gs.points.size();
+  r.aovs = first_hit_aovs(scene, primary.hits, primary.samples, w, h);
   clock.end(gs.count_seconds + gs.write_seconds);
 
   // The emitted term: lights seen directly or in one reflection exactly per pixel, the
   // rest of the specular chains at many sub-pixel samples.
   clock.begin("emitted");
-  const EmitterImages ei = emitter_images(cl, cs, scene, w, h, o.seed);
+  const EmitterImages ei =
+      emitter_images(cl, cs, scene, w, h, o.seed, {.reflections = o.gather.max_depth > 0});
   const ChainEmission ce =
       chain_emission(cl, cs, scene, primary.hits, primary.samples, w, h, o.gather, o.seed);
   r.terms[RG_TERM_EMITTED] = ei.emitted;
@@ -248,8 +250,15 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
 
 void write_render(const std::string& dir, const Scene& scene, const RenderResult& r,
                   const RenderOptions& o, const std::string& command, float exposure) {
-  write_terms(dir, r.terms, r.total, {{"scene", scene.name}, {"method", "rastergi render"}},
-              exposure);
+  const Metadata meta = {{"scene", scene.name}, {"method", "rastergi render"}};
+  write_terms(dir, r.terms, r.total, meta, exposure);
+  const std::pair<const char*, const Image*> aovs[] = {
+      {"albedo", &r.aovs.albedo}, {"normal", &r.aovs.normal}, {"depth", &r.aovs.depth}};
+  for (const auto& [name, img] : aovs) {
+    Metadata m = meta;
+    m["aov"] = name;
+    write_exr(dir + "/" + name + ".exr", *img, m);
+  }
   nlohmann::json j;
   j["scene"] = scene.name;
   j["source"] = scene.source;

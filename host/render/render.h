@@ -17,6 +17,7 @@
 #include "host/scene/scene.h"
 #include "host/stages/gather/final_gather.h"
 #include "host/stages/photons/photon_settings.h"
+#include "host/stages/primary/aovs.h"
 #include "host/stages/primary/gather_points.h"
 #include "host/stages/primary/selective_aa.h"
 #include "vk/context.h"
@@ -53,6 +54,7 @@ struct RenderResult {
   std::size_t emitter_pieces = 0;         // pixel pieces of the emitters' images (emitter_images.h)
   std::size_t chain_emission_pixels = 0;  // pixels whose chains' emission was sampled
   std::vector<std::uint8_t> aa_mask;      // the pixels selective AA gave extra samples
+  Aovs aovs;                              // albedo, normal, depth of the first hits
   double overlap_seconds = 0.0;           // wall time from the caustics' start to both finishing
   std::size_t global_photons = 0, caustic_photons = 0, irradiance_samples = 0;
   std::uint32_t gather_layers = 0;

@@ -26,6 +26,10 @@ using json = nlohmann::json;
 class DiskFiles : public SceneFiles {
  public:
   std::string read(const std::string& path) const override {
+    // A folder opens as a stream that reads as empty: it would pass for an empty file.
+    std::error_code dir_ec;
+    if (std::filesystem::is_directory(path, dir_ec))
+      throw Error(path + ": is a folder, not a file");
     std::ifstream in(path, std::ios::binary);
     if (!in) {
       std::error_code ec;

@@ -6,7 +6,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <glm/glm.hpp>
+#include <set>
 #include <vector>
 
 #include "cl/shared_types.h"
@@ -184,7 +186,7 @@ class Batches {
   void sample_piece(const std::vector<dvec2>& piece, int emitter, int reflector, rg_u32 pixel) {
     // Fan triangles, by cumulative area: a stratified u over [0, area) picks one and
     // places the sample in it uniformly, so the samples are uniform over the piece.
-    std::array<double, 32> cum{};  // a piece has at most 15 corners
+    std::array<double, 32> cum{};  // a piece has at most about 21 corners
     const std::size_t fans = std::min<std::size_t>(piece.size() - 2, cum.size());
     double area = 0.0;
     for (std::size_t k = 0; k < fans; ++k) {
@@ -197,11 +199,11 @@ class Batches {
                                   (static_cast<std::uint64_t>(reflector + 1) << 32 | pixel));
     const double r1 = unit(key), r2 = unit(mix(key));
     for (unsigned s = 0; s < samples_; ++s) {
-      const double u = (s + r1) / samples_ * area;
+      const double u = std::min((s + r1) / samples_, 1.0 - 0x1.0p-53) * area;
       std::size_t k = 0;
       while (k + 1 < fans && cum[k] <= u) ++k;
       const double lo = k ? cum[k - 1] : 0.0;
-      const double t = std::clamp((u - lo) / (cum[k] - lo), 0.0, 1.0);
+      const double t = cum[k] > lo ? std::clamp((u - lo) / (cum[k] - lo), 0.0, 1.0) : 0.5;
       double v = r2 + 0.6180339887498949 * s;
       v -= std::floor(v);
       const double su = std::sqrt(t);
@@ -229,6 +231,24 @@ class Batches {
   std::vector<RgEmitterSample> pending_;
 };
 
+// The triangle's corners as bits, sorted, and for `oriented` which way it is wound:
+// equal for copies of one triangle (oriented: facing the same way).
+std::array<std::uint32_t, 10> coincident_key(const RgTriangle& t, bool oriented) {
+  std::array<std::array<std::uint32_t, 3>, 3> v;
+  const float* c[3] = {t.v0, t.v1, t.v2};
+  for (int i = 0; i < 3; ++i)
+    for (int a = 0; a < 3; ++a) std::memcpy(&v[i][a], &c[i][a], sizeof(float));
+  std::array<int, 3> order = {0, 1, 2};
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return v[a] < v[b]; });
+  std::array<std::uint32_t, 10> key{};
+  for (int i = 0; i < 3; ++i)
+    for (int a = 0; a < 3; ++a) key[3 * i + a] = v[order[i]][a];
+  // Sorted corners are a rotation of (v0, v1, v2) or of its reverse.
+  const bool rotation = (order[1] - order[0] + 3) % 3 == 1;
+  key[9] = oriented && rotation ? 1u : 0u;
+  return key;
+}
+
 bool emits(const RgMaterial& m) {
   return m.emission[0] > 0.0f || m.emission[1] > 0.0f || m.emission[2] > 0.0f;
 }
@@ -246,11 +266,18 @@ EmitterImages emitter_images(const ClContext& cl, const ClScene& cs, const Scene
   for (std::size_t i = 0; i < scene_to_bvh.size(); ++i)
     scene_to_bvh[cs.arrays.bvh.prim_index[i]] = static_cast<int>(i);
 
+  // A copy of a triangle in the same place would add its image again where a camera ray
+  // meets one surface: a mirror modelled two-sided as two triangles back to back (both
+  // reflect), an emitter given twice facing the same way. One of each is kept.
   std::vector<int> emitters, reflectors;
+  std::set<std::array<std::uint32_t, 10>> seen_emitters, seen_reflectors;
   for (std::size_t i = 0; i < scene.triangles.size(); ++i) {
     const RgMaterial& m = scene.materials[scene.tri_material[i]];
-    if (emits(m)) emitters.push_back(static_cast<int>(i));
-    if (m.type == RG_MAT_MIRROR || m.type == RG_MAT_GLASS)
+    const RgTriangle& t = scene.triangles[i];
+    if (emits(m) && seen_emitters.insert(coincident_key(t, true)).second)
+      emitters.push_back(static_cast<int>(i));
+    if ((m.type == RG_MAT_MIRROR || m.type == RG_MAT_GLASS) &&
+        seen_reflectors.insert(coincident_key(t, false)).second)
       reflectors.push_back(static_cast<int>(i));
   }
   if (emitters.empty()) return out;
@@ -280,7 +307,7 @@ EmitterImages emitter_images(const ClContext& cl, const ClScene& cs, const Scene
     bounds.push_back(
         {c, std::max({glm::length(v[0] - c), glm::length(v[1] - c), glm::length(v[2] - c)})});
   }
-  for (int r : reflectors) {
+  for (int r : settings.reflections ? reflectors : std::vector<int>()) {
     const RgTriangle& m = scene.triangles[r];
     const std::vector<dvec2> window = plane.image_of(corners(m));
     if (window.empty()) continue;

@@ -21,6 +21,7 @@ namespace rg {
 
 struct EmitterImageSettings {
   unsigned samples_per_piece = 4;  // visibility rays per (pixel, emitter image) piece
+  bool reflections = true;         // images in mirrors and glass (off: chains of depth 0)
 };
 
 struct EmitterImages {
