@@ -14,7 +14,7 @@ struct ClScene {
   ClScene(const ClContext& cl, const Scene& scene);
 
   SceneArrays arrays;
-  ClMem tris, nodes, prim_index, tri_material, tri_light_pdf, materials, lights;
+  ClMem tris, nodes, prim_index, scene_to_bvh, tri_material, tri_light_pdf, materials, lights;
 };
 
 }  // namespace rg

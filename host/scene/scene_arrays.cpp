@@ -16,6 +16,9 @@ SceneArrays build_scene_arrays(const Scene& scene) {
   a.bvh = build_bvh(scene.triangles);
   a.tris = a.bvh.reorder(scene.triangles);
   a.tri_material = a.bvh.reorder(scene.tri_material);
+  a.scene_to_bvh.resize(a.bvh.prim_index.size());
+  for (std::size_t i = 0; i < a.scene_to_bvh.size(); ++i)
+    a.scene_to_bvh[a.bvh.prim_index[i]] = static_cast<int>(i);
   a.tri_light_pdf.assign(a.tris.size(), 0.0f);
   double total = 0.0;
   for (std::size_t i = 0; i < a.tris.size(); ++i) {

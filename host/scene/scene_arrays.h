@@ -15,6 +15,7 @@ namespace rg {
 struct SceneArrays {
   Bvh bvh;
   std::vector<RgTriangle> tris;      // BVH order
+  std::vector<int> scene_to_bvh;     // scene order -> BVH order (bvh.prim_index inverted)
   std::vector<int> tri_material;     // BVH order
   std::vector<float> tri_light_pdf;  // BVH order: light-sampling pdf per unit area, or 0
   std::vector<RgLight> lights;       // .triangle in BVH order

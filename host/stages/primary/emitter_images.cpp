@@ -262,9 +262,6 @@ EmitterImages emitter_images(const ClContext& cl, const ClScene& cs, const Scene
   const RgCamera cam = make_camera(scene.camera, width, height);
   // Anything nearer than the ray epsilon is inside the camera's own offset.
   const ImagePlane plane(cam, cs.arrays.ray_epsilon);
-  std::vector<int> scene_to_bvh(cs.arrays.bvh.prim_index.size());
-  for (std::size_t i = 0; i < scene_to_bvh.size(); ++i)
-    scene_to_bvh[cs.arrays.bvh.prim_index[i]] = static_cast<int>(i);
 
   // A copy of a triangle in the same place would add its image again where a camera ray
   // meets one surface: a mirror modelled two-sided as two triangles back to back (both
@@ -288,7 +285,7 @@ EmitterImages emitter_images(const ClContext& cl, const ClScene& cs, const Scene
     const RgTriangle& t = scene.triangles[e];
     if (glm::dot(front_normal(t), plane.eye - to_dvec3(t.v0)) <= 0.0) continue;
     const std::vector<dvec2> img = plane.image_of(corners(t));
-    if (!img.empty()) batches.add(img, scene_to_bvh[e], -1);
+    if (!img.empty()) batches.add(img, cs.arrays.scene_to_bvh[e], -1);
   }
 
   // Seen in a reflector: the part of the emitter on the eye's side of the reflector's
@@ -343,7 +340,7 @@ EmitterImages emitter_images(const ClContext& cl, const ClScene& cs, const Scene
       std::vector<dvec2> img = plane.image_of(near_side);
       if (img.empty()) continue;
       img = intersect(std::move(img), window);
-      if (!img.empty()) batches.add(img, scene_to_bvh[e], scene_to_bvh[r]);
+      if (!img.empty()) batches.add(img, cs.arrays.scene_to_bvh[e], cs.arrays.scene_to_bvh[r]);
     }
   }
   batches.flush();

@@ -73,12 +73,8 @@ GatherSet make_gather_points(const ClContext& cl, const ClScene& cs, const Scene
   if (samples.empty()) return out;
   const RgCamera cam = make_camera(scene.camera, width, height);
   const RgGatherParams p = gather_params(cs, samples.size(), width, height, gs);
-  std::vector<int> scene_to_bvh(cs.arrays.bvh.prim_index.size());
-  for (std::size_t i = 0; i < scene_to_bvh.size(); ++i)
-    scene_to_bvh[cs.arrays.bvh.prim_index[i]] = static_cast<int>(i);
 
   ClProgram prog = cl.build("gather_points.cl");
-  ClMem s2b = cl.upload(scene_to_bvh);
   ClMem cam_buf = cl.buffer(sizeof cam, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &cam);
   ClMem prm = cl.buffer(sizeof p, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &p);
   ClMem tex = cl.upload(texels);
@@ -87,8 +83,8 @@ GatherSet make_gather_points(const ClContext& cl, const ClScene& cs, const Scene
 
   ClKernel kc = make_kernel(prog, "gather_count");
   ClMem counts = cl.buffer(n * sizeof(rg_u32), CL_MEM_WRITE_ONLY);
-  set_args(kc, cs.tris, cs.nodes, cs.prim_index, s2b, cs.tri_material, cs.materials, cam_buf, prm,
-           tex, smp, counts);
+  set_args(kc, cs.tris, cs.nodes, cs.prim_index, cs.scene_to_bvh, cs.tri_material, cs.materials,
+           cam_buf, prm, tex, smp, counts);
   out.count_seconds = cl.run(kc, n);
   std::vector<rg_u32> offsets(n);
   cl.read(counts, offsets.data(), n * sizeof(rg_u32));
@@ -103,8 +99,8 @@ GatherSet make_gather_points(const ClContext& cl, const ClScene& cs, const Scene
   ClKernel kw = make_kernel(prog, "gather_write");
   ClMem off = cl.upload(offsets);
   ClMem pts = cl.buffer(std::max<std::size_t>(total, 1) * sizeof(RgGatherPoint), CL_MEM_WRITE_ONLY);
-  set_args(kw, cs.tris, cs.nodes, cs.prim_index, s2b, cs.tri_material, cs.materials, cam_buf, prm,
-           tex, smp, off, pts);
+  set_args(kw, cs.tris, cs.nodes, cs.prim_index, cs.scene_to_bvh, cs.tri_material, cs.materials,
+           cam_buf, prm, tex, smp, off, pts);
   out.write_seconds = cl.run(kw, n);
   if (total) cl.read(pts, out.points.data(), total * sizeof(RgGatherPoint));
   return out;
@@ -133,20 +129,16 @@ ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene
   if (pixels.empty() || gs.emission_samples == 0 || gs.max_depth == 0) return out;
   const RgCamera cam = make_camera(scene.camera, width, height);
   const RgGatherParams p = gather_params(cs, pixels.size(), width, height, gs);
-  std::vector<int> scene_to_bvh(cs.arrays.bvh.prim_index.size());
-  for (std::size_t i = 0; i < scene_to_bvh.size(); ++i)
-    scene_to_bvh[cs.arrays.bvh.prim_index[i]] = static_cast<int>(i);
   ClProgram prog = cl.build("gather_points.cl");
   ClKernel k = make_kernel(prog, "chain_emission");
-  ClMem s2b = cl.upload(scene_to_bvh);
   ClMem cam_buf = cl.buffer(sizeof cam, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &cam);
   ClMem prm = cl.buffer(sizeof p, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &p);
   ClMem px = cl.upload(pixels);
   ClMem jit = cl.upload(pixel_jitter(gs.emission_samples, seed ^ 0x5eedu));
   ClMem em = cl.buffer(pixels.size() * 4 * sizeof(float), CL_MEM_WRITE_ONLY);
   const rg_u32 spp = gs.emission_samples;
-  set_args(k, cs.tris, cs.nodes, cs.prim_index, s2b, cs.tri_material, cs.materials, cam_buf, prm,
-           px, jit, spp, static_cast<rg_u32>(seed), em);
+  set_args(k, cs.tris, cs.nodes, cs.prim_index, cs.scene_to_bvh, cs.tri_material, cs.materials,
+           cam_buf, prm, px, jit, spp, static_cast<rg_u32>(seed), em);
   out.device_seconds = cl.run(k, pixels.size());
   std::vector<float> e(4 * pixels.size());
   cl.read(em, e.data(), e.size() * sizeof(float));
