@@ -53,6 +53,10 @@ endforeach()
 set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_kept}")
 find_package(tinyobjloader REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(pugixml REQUIRED)
+# tinygltf is used from Debian's header (libtinygltf-dev): host/scene/tinygltf_impl.cpp
+# compiles its implementation with our options, so its library is not linked.
+find_path(TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
@@ -126,13 +130,16 @@ rg_layer(rg_base host/base SOURCES ${RG_EMBED_CPP}
 # libFuzzer sees its branches and the sanitizers check it (Debian's is not instrumented).
 if(RASTERGI_FUZZ)
   rg_layer(rg_scene host/scene DEPS rg_base SOURCES ${CMAKE_SOURCE_DIR}/tests/fuzz/tinyobj_impl.cpp
-    LIBS glm::glm nlohmann_json::nlohmann_json)
+    LIBS glm::glm nlohmann_json::nlohmann_json pugixml::pugixml)
   set_source_files_properties(${CMAKE_SOURCE_DIR}/tests/fuzz/tinyobj_impl.cpp PROPERTIES
     COMPILE_OPTIONS -w)  # third-party code: instrumented, but its warnings are not ours
 else()
   rg_layer(rg_scene host/scene DEPS rg_base
-    LIBS glm::glm tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json)
+    LIBS glm::glm tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json pugixml::pugixml)
 endif()
+target_include_directories(rg_scene SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIR})
+set_source_files_properties(${CMAKE_SOURCE_DIR}/host/scene/tinygltf_impl.cpp PROPERTIES
+  COMPILE_OPTIONS -w)  # third-party code: its warnings are not ours
 rg_layer(rg_opencl host/opencl DEPS rg_base rg_scene LIBS OpenCL::OpenCL)
 rg_layer(rg_vulkan vk DEPS rg_base LIBS Vulkan::Vulkan)
 rg_layer(rg_stages host/stages DEPS rg_base rg_scene rg_opencl rg_vulkan)

@@ -23,7 +23,7 @@ set(RG_SLOW_TESTS Bvh.HundredThousandTriangleSoupMatchesBruteForce
     Render.CornellBoxTermsMatchReference Render.CornersWhereFloorMeetsWallsMatchReference
     Render.BlockContactEdgesMatchReference Render.CornellBoxDirectMatchesReferenceAndFallsWithS
     Photons.FurnaceIrradianceWithinTwoPercentEverywhere HardScene.* Scenes/HardScene.*
-    Bench.TraceIsValidAndCsvHasARowPerStage Bench.SweepErrorsMatchCompare)
+    Bench.TraceIsValidAndCsvHasARowPerStage Bench.SweepErrorsMatchCompare Scenes/ExternalScene.*)
 list(JOIN RG_SLOW_TESTS ":" RG_SLOW_FILTER)
 # Lavapipe and PoCL each use every core; tests that run both in parallel only thrash.
 gtest_discover_tests(rastergi_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${RG_SLOW_FILTER}"
@@ -41,3 +41,4 @@ add_test(NAME Layers.CheckRefusesAnIncludeOfALayerNotLinked
           -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layers_fixture -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
 set_tests_properties(Layers.CheckRefusesAnIncludeOfALayerNotLinked PROPERTIES
   PASS_REGULAR_EXPRESSION "lower/low.h \\(low\\): #include \"upper/up.h\" is in upper, which low does not link")
+

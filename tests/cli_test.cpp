@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "tests/test_scenes.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -129,6 +131,24 @@ TEST_F(Cli, FolderGivenAsTheMeshFile) {
   std::string j = kGoodJson;
   write("scene.json", j.replace(j.find("s.obj"), 5, "mesh.obj"));
   expect_error({"mesh.obj: is a folder, not a file"});
+}
+
+// Each format's bad input reaches the user the same way: the file, the line or object,
+// the reason, and exit status 1 before any work.
+TEST_F(Cli, BadGltfAndMitsubaFilesExitWithTheirErrors) {
+  fs::copy_file(rg::test::source_path("scenes/cornell-box-gltf/cornell-box.gltf"),
+                dir_ / "box.gltf");  // without its .bin
+  Result r = run("render " + path("box.gltf") + " -o " + path("out"));
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("box.gltf: glTF: File not found : cornell-box.bin"), std::string::npos)
+      << r.out;
+  write("m.xml",
+        "<scene version=\"3.0.0\">\n  <sensor type=\"perspective\"/>\n  <emitter type=\"point\"/>\n"
+        "</scene>\n");
+  r = run("render " + path("m.xml") + " -o " + path("out"));
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("m.xml:3: <emitter type=\"point\">"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "total.exr"));
 }
 
 TEST_F(Cli, MissingSceneFile) {

@@ -15,7 +15,8 @@ Scene load(const std::string& path, const Common& common) {
 void add_scene_and_output(CLI::App& cmd, std::string& scene, std::string& out,
                           const std::string& default_out) {
   cmd.add_option("scene", scene,
-                 "Scene JSON, or a folder with scene.json (default: the embedded Cornell box)");
+                 "Scene: a scene JSON or a folder with scene.json, a glTF (.gltf, .glb) or a "
+                 "Mitsuba XML (.xml) (default: the embedded Cornell box)");
   cmd.add_option("-o,--output", out, "Output folder")->default_val(default_out);
 }
 

@@ -188,7 +188,8 @@ std::string default_material_mtl() {
 
 ObjCheck check_obj_text(const std::string& text, const std::string& file,
                         const std::vector<MaterialSource>& materials,
-                        const std::vector<std::string>& missing, const LoadLog& log) {
+                        const std::vector<std::string>& missing, bool materials_matter,
+                        const LoadLog& log) {
   std::map<std::string, std::size_t> by_name;  // the first material of each name
   for (std::size_t i = 0; i < materials.size(); ++i) {
     const auto [it, fresh] = by_name.emplace(materials[i].name, i);
@@ -274,13 +275,14 @@ ObjCheck check_obj_text(const std::string& text, const std::string& file,
   out.text = "mtllib materials.mtl\n";
   if (unassigned.faces > 0) {
     out.text += std::string("usemtl ") + kDefaultMaterialKey + "\n";
-    log.warn(file + ":" + std::to_string(unassigned.line) + ": " +
-             faces_get(unassigned.faces, " before any 'usemtl'") + " " + kDefaultDescription);
+    if (materials_matter)
+      log.warn(file + ":" + std::to_string(unassigned.line) + ": " +
+               faces_get(unassigned.faces, " before any 'usemtl'") + " " + kDefaultDescription);
   }
   std::string why_unknown = materials.empty() && missing.empty() ? " (there is no 'mtllib')" : "";
   for (const std::string& m : missing) why_unknown += " (mtllib '" + m + "' could not be read)";
   for (const auto& [name, c] : unknown) {
-    if (c.faces == 0) continue;  // nothing is drawn with it
+    if (c.faces == 0 || !materials_matter) continue;  // nothing is drawn with it
     log.warn(file + ":" + std::to_string(c.line) + ": " +
              (name.empty() ? std::string("'usemtl' without a name")
                            : "usemtl '" + name + "': no such material in the mtllib file(s)") +

@@ -55,8 +55,11 @@ struct ObjCheck {
 };
 // `materials`: what the libraries define (the first of a name counts); `missing`: the
 // libraries that could not be read, named in the warnings about unknown materials.
+// `materials_matter` false (the shape gives every face its material): faces without a
+// known material are not warned about.
 ObjCheck check_obj_text(const std::string& text, const std::string& file,
                         const std::vector<MaterialSource>& materials,
-                        const std::vector<std::string>& missing, const LoadLog& log);
+                        const std::vector<std::string>& missing, bool materials_matter,
+                        const LoadLog& log);
 
 }  // namespace rg

@@ -1,6 +1,8 @@
 // A scene as every stage sees it: triangles with a material each, the emissive
 // triangles, the camera and the render settings. Loaded from a scene JSON that names
-// an OBJ/MTL pair (host/scene/scene_loader.cpp), or from the embedded Cornell box.
+// mesh files (OBJ/MTL, PLY, glTF) placed by transforms (host/scene/scene_loader.cpp), a
+// glTF file, a Mitsuba 3 XML scene (host/scene/mitsuba_scene.cpp), or the embedded
+// Cornell box.
 #pragma once
 
 #include <glm/glm.hpp>
@@ -9,6 +11,7 @@
 
 #include "cl/shared_types.h"
 #include "host/scene/load_log.h"
+#include "host/scene/scene_files.h"
 
 namespace rg {
 
@@ -48,18 +51,14 @@ struct Scene {
   std::vector<float> diffuse_albedo() const;
 };
 
-// `path` is a scene JSON, or a folder holding scene.json.
+// `path` is a scene JSON, a folder holding scene.json, a glTF file (.gltf, .glb) or a
+// Mitsuba 3 scene (.xml); the format follows the extension (anything else is JSON).
 Scene load_scene(const std::string& path, const LoadOptions& options = {});
 // The Cornell box compiled into the binary.
 Scene load_default_scene();
-// A scene from in-memory texts (what both of the above use; tests use it directly).
-// `dir` resolves the OBJ path when the JSON names one; `read` reads any file it names.
-struct SceneFiles {
-  virtual ~SceneFiles() = default;
-  virtual std::string read(const std::string& path) const = 0;  // throws rg::Error
-  virtual std::string join(const std::string& dir, const std::string& name) const = 0;
-};
-Scene load_scene_from(const SceneFiles& files, const std::string& json_path,
+// A scene from files read through `files` (what both of the above use; tests use it
+// directly with files in memory).
+Scene load_scene_from(const SceneFiles& files, const std::string& path,
                       const LoadOptions& options = {});
 
 RgCamera make_camera(const CameraDesc& c, int width, int height);

@@ -1,10 +1,13 @@
 // libFuzzer target for the scene loaders: load_scene_from() on in-memory files.
 //
-// The input is up to three parts separated by the byte 0x01 (so a part may hold any
-// other byte, NUL included):  scene.json 0x01 scene.obj 0x01 scene.mtl
-// A missing part is a missing file. The loader must turn every input into a valid
-// Scene or an rg::Error: any other exception, a sanitizer report, a timeout, or a
-// Scene that breaks the invariants below (checked with abort) is a finding.
+// The input is up to seven parts separated by the byte 0x01 (so a part may hold any
+// other byte, NUL included):
+//   scene.json 0x01 scene.obj 0x01 scene.mtl 0x01 mesh.ply 0x01 scene.gltf 0x01 scene.bin
+//   0x01 scene.xml
+// A missing part is a missing file. scene.json is loaded (its shapes may name any of
+// the others), then scene.gltf and scene.xml on their own where they are not empty. The loader must
+// turn every input into a valid Scene or an rg::Error: any other exception, a sanitizer report, a
+// timeout, or a Scene that breaks the invariants below (checked with abort) is a finding.
 //
 //   cmake -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DRASTERGI_FUZZ=ON
 //   cmake --build build-fuzz --target scene_fuzz
@@ -78,18 +81,24 @@ void check_scene(const rg::Scene& s) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view in(reinterpret_cast<const char*>(data), size);
   rg::test::MemoryFiles files;
-  const char* names[] = {"scene.json", "scene.obj", "scene.mtl"};
+  const char* names[] = {"scene.json", "scene.obj", "scene.mtl", "mesh.ply",
+                         "scene.gltf", "scene.bin", "scene.xml"};
+  constexpr int kParts = 7;
   std::size_t start = 0;
-  for (int i = 0; i < 3; ++i) {
-    const std::size_t end = i < 2 ? in.find(kSeparator, start) : std::string_view::npos;
+  for (int i = 0; i < kParts; ++i) {
+    const std::size_t end = i < kParts - 1 ? in.find(kSeparator, start) : std::string_view::npos;
     files.files[names[i]] = std::string(in.substr(start, end - start));
     if (end == std::string_view::npos) break;
     start = end + 1;
   }
-  try {
-    check_scene(rg::load_scene_from(files, "scene.json"));
-  } catch (const rg::Error&) {
-    // A refused input: the expected outcome for most of them.
+  for (const char* entry : {"scene.json", "scene.gltf", "scene.xml"}) {
+    const auto it = files.files.find(entry);
+    if (it == files.files.end() || (it->first != "scene.json" && it->second.empty())) continue;
+    try {
+      check_scene(rg::load_scene_from(files, entry));
+    } catch (const rg::Error&) {
+      // A refused input: the expected outcome for most of them.
+    }
   }
   return 0;
 }
