@@ -144,6 +144,7 @@ rg_layer(rg_opencl host/opencl DEPS rg_base rg_scene LIBS OpenCL::OpenCL)
 rg_layer(rg_vulkan vk DEPS rg_base LIBS Vulkan::Vulkan)
 rg_layer(rg_stages host/stages DEPS rg_base rg_scene rg_opencl rg_vulkan)
 rg_layer(rg_reference host/reference DEPS rg_base rg_scene rg_opencl)
+target_compile_definitions(rg_reference PRIVATE RASTERGI_VERSION="${PROJECT_VERSION}")
 rg_layer(rg_render host/render DEPS rg_stages)
 rg_layer(rg_bench bench/harness DEPS rg_render rg_reference)
 

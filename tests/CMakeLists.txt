@@ -23,7 +23,8 @@ set(RG_SLOW_TESTS Bvh.HundredThousandTriangleSoupMatchesBruteForce
     Render.CornellBoxTermsMatchReference Render.CornersWhereFloorMeetsWallsMatchReference
     Render.BlockContactEdgesMatchReference Render.CornellBoxDirectMatchesReferenceAndFallsWithS
     Photons.FurnaceIrradianceWithinTwoPercentEverywhere HardScene.* Scenes/HardScene.*
-    Bench.TraceIsValidAndCsvHasARowPerStage Bench.SweepErrorsMatchCompare Scenes/ExternalScene.*)
+    Bench.TraceIsValidAndCsvHasARowPerStage Bench.SweepErrorsMatchCompare
+    Bench.SweepTasksGiveTheInProcessRows Scenes/ExternalScene.*)
 list(JOIN RG_SLOW_TESTS ":" RG_SLOW_FILTER)
 # Lavapipe and PoCL each use every core; tests that run both in parallel only thrash.
 gtest_discover_tests(rastergi_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${RG_SLOW_FILTER}"
@@ -42,3 +43,22 @@ add_test(NAME Layers.CheckRefusesAnIncludeOfALayerNotLinked
 set_tests_properties(Layers.CheckRefusesAnIncludeOfALayerNotLinked PROPERTIES
   PASS_REGULAR_EXPRESSION "lower/low.h \\(low\\): #include \"upper/up.h\" is in upper, which low does not link")
 
+# The Dask driver (bench/distributed/dask_driver.py reference) against the single run, where
+# Debian's python3-distributed is installed (.ci/packages lists it). Slow under ASan.
+find_program(RG_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(RG_DEBIAN_PYTHON)
+  execute_process(COMMAND ${RG_DEBIAN_PYTHON} -c "import distributed"
+                  RESULT_VARIABLE RG_NO_DASK OUTPUT_QUIET ERROR_QUIET)
+endif()
+if(RG_DEBIAN_PYTHON AND RG_NO_DASK EQUAL 0)
+  add_test(NAME Distributed.DaskReferenceMergesToTheSingleRunsBytes
+    COMMAND ${RG_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/distributed/dask_reference_test.py
+            $<TARGET_FILE:rastergi> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/dask_reference)
+  set_tests_properties(Distributed.DaskReferenceMergesToTheSingleRunsBytes PROPERTIES
+    LABELS "dask;slow" RUN_SERIAL TRUE TIMEOUT 600)
+else()
+  message(STATUS "python3-distributed not found: the Dask reference test is not built")
+endif()
+add_test(NAME Distributed.SlurmScriptsParse
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/distributed/slurm_reference_test.py
+          ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/slurm_reference)

@@ -20,6 +20,7 @@
 #include "bench/harness/pareto.h"
 #include "bench/harness/scaling.h"
 #include "bench/harness/svg_plot.h"
+#include "bench/harness/sweep.h"
 #include "host/base/trace.h"
 #include "host/scene/scene_generator.h"
 
@@ -218,6 +219,77 @@ TEST(Bench, SweepErrorsMatchCompare) {
   std::vector<int> want(mine.size(), 0);
   for (std::size_t i : rg::pareto_front(mine)) want[i] = 1;
   EXPECT_EQ(flagged, want);
+}
+
+// The sweep as tasks (--list-tasks, each --task, --collect) gives the in-process
+// sweep's rows: the same points in the same order with the same errors (the renders are
+// seeded); only the times differ.
+TEST(Bench, SweepTasksGiveTheInProcessRows) {
+  const fs::path d = fresh_dir("sweep-tasks");
+  const std::string scene = std::string(RASTERGI_SOURCE_DIR) + "/scenes/cornell-box";
+  const std::string sweep = "bench " + scene + " --sweep --grid quick --pt-max-spp 32";
+  int code = 0;
+  std::string out = run(sweep + " -o " + (d / "in-process").string(), &code);
+  ASSERT_EQ(code, 0) << out;
+  const std::string list = run(sweep + " --list-tasks -o " + (d / "tasks").string(), &code);
+  ASSERT_EQ(code, 0) << list;
+  std::vector<std::string> dirs;
+  std::size_t pos = 0;
+  while (pos < list.size()) {
+    const std::size_t end = list.find('\n', pos);
+    const std::string line = list.substr(pos, end - pos);
+    pos = end == std::string::npos ? list.size() : end + 1;
+    ASSERT_EQ(line.rfind("rastergi bench ", 0), 0u) << line;
+    out = run(line.substr(std::string("rastergi ").size()), &code);
+    ASSERT_EQ(code, 0) << line << "\n" << out;
+    dirs.push_back(line.substr(line.rfind(" -o ") + 4));
+  }
+  ASSERT_EQ(dirs.size(), 3u);  // two rastergi settings and the path tracer
+  std::string collect = "bench --sweep -o " + (d / "collected").string() + " --collect";
+  for (auto it = dirs.rbegin(); it != dirs.rend(); ++it) collect += " " + *it;  // any order
+  out = run(collect, &code);
+  ASSERT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("path tracer s"), std::string::npos) << out;
+  const auto want = read_csv(d / "in-process" / "sweep.csv");
+  const auto got = read_csv(d / "collected" / "sweep.csv");
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    for (const auto& [k, v] : want[i]) {
+      if (k != "seconds" && k != "image" && k != "pareto") {
+        EXPECT_EQ(got[i].at(k), v) << i << " " << k;
+      }
+    }
+    EXPECT_TRUE(fs::exists(d / "collected" / got[i].at("image"))) << got[i].at("image");
+  }
+  // A folder that is no task is refused by name.
+  out = run("bench --sweep -o " + (d / "bad").string() + " --collect " + d.string(), &code);
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find(d.string() + ": no sweep-task.json"), std::string::npos) << out;
+}
+
+// Rows from two machines: each gets its own table, and one that ran only rastergi gets
+// no ratio (its times against another machine's would mean nothing).
+TEST(Bench, SweepTableComparesTimesWithinOneMachineOnly) {
+  rg::SweepResult r;
+  r.scene = "s";
+  auto point = [](const char* method, const char* machine, double seconds, double relmse) {
+    rg::SweepPoint p;
+    p.method = method;
+    p.machine = machine;
+    p.seconds = seconds;
+    p.total.relmse = relmse;
+    return p;
+  };
+  r.points = {point("rastergi", "A", 1.0, 0.02), point("rastergi", "A", 2.0, 0.004),
+              point("path tracer", "A", 4.0, 0.02), point("path tracer", "A", 8.0, 0.004),
+              point("rastergi", "B", 0.1, 0.004)};
+  const std::string t = rg::sweep_table(r, {0.005});
+  EXPECT_NE(t.find("on A: 2 rastergi and 2 path tracer points"), std::string::npos) << t;
+  EXPECT_NE(t.find("on B: 1 rastergi and 0 path tracer points\n(no ratio"), std::string::npos) << t;
+  // A's ratio uses A's times only: 7.27 s against 1.82 s (log-log interpolation), 4.00;
+  // against B's 0.1 s it would be 72.7.
+  EXPECT_NE(t.find(" 4.00\n"), std::string::npos) << t;
+  EXPECT_EQ(t.find("72."), std::string::npos) << t;
 }
 
 TEST(Scaling, LogLogSlopeOfAPowerLaw) {

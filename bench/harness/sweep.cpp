@@ -1,6 +1,7 @@
 // The sweep of sweep.h: settings grid, path-tracer snapshots, scores and outputs.
 #include "bench/harness/sweep.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -123,76 +124,186 @@ std::string reference_dir(const Scene& scene) {
   return (fs::path(scene.source).parent_path() / "reference").string();
 }
 
-SweepResult run_sweep(vk::Context& vk, const ClContext& cl, const Scene& scene,
-                      const RenderOptions& base, const SweepSettings& st) {
-  const std::string ref_dir = reference_dir(scene);
-  if (!fs::exists(ref_dir + "/total.exr"))
-    throw Error(scene.source + ": no stored reference at " + ref_dir +
-                "/total.exr (make one with rastergi reference)");
-  const Reference ref = load_reference(ref_dir);
-  SweepResult r;
-  r.scene = scene.name;
-  {
+namespace {
+
+// What every task and the in-process sweep share: the reference, the output folder and
+// how a point keeps its image.
+struct SweepRun {
+  const Scene& scene;
+  const SweepSettings& st;
+  Reference ref;
+  SweepResult result;
+  std::vector<SweepConfig> grid;
+
+  SweepRun(const Scene& s, const RenderOptions& base, const SweepSettings& settings)
+      : scene(s), st(settings) {
+    const std::string ref_dir = reference_dir(scene);
+    if (!fs::exists(ref_dir + "/total.exr"))
+      throw Error(scene.source + ": no stored reference at " + ref_dir +
+                  "/total.exr (make one with rastergi reference)");
+    ref = load_reference(ref_dir);
+    result.scene = scene.name;
     std::ifstream f(ref_dir + "/reference.json");
     if (f) {
       try {
-        r.reference_noise = nlohmann::json::parse(f).at("noise").at("mean_relmse_total");
+        result.reference_noise = nlohmann::json::parse(f).at("noise").at("mean_relmse_total");
       } catch (const std::exception& e) {
         throw Error(ref_dir + "/reference.json: " + e.what());
       }
     }
+    std::error_code ec;
+    fs::create_directories(fs::path(st.out) / "images", ec);
+    if (ec) throw Error(st.out + ": cannot create output folder: " + ec.message());
+    grid = sweep_grid(st.grid, base);
+    if (ref.total.width != (base.width ? base.width : scene.settings.width) ||
+        ref.total.height != (base.height ? base.height : scene.settings.height))
+      throw Error("the stored reference is " + std::to_string(ref.total.width) + "x" +
+                  std::to_string(ref.total.height) + "; the sweep renders at that size only");
   }
-  std::error_code ec;
-  fs::create_directories(fs::path(st.out) / "images", ec);
-  if (ec) throw Error(st.out + ": cannot create output folder: " + ec.message());
-  auto keep = [&](SweepPoint& p, const Image& total) {
+
+  void keep(SweepPoint p, const Image& total) {
     p.image = "images/" + safe(p.method + " " + p.label) + ".exr";
+    p.machine = st.machine;
     write_exr((fs::path(st.out) / p.image).string(), total,
               {{"scene", scene.name}, {"method", p.method}, {"settings", p.label}});
-  };
+    result.points.push_back(std::move(p));
+  }
 
-  const std::vector<SweepConfig> grid = sweep_grid(st.grid, base);
-  if (ref.total.width != (base.width ? base.width : scene.settings.width) ||
-      ref.total.height != (base.height ? base.height : scene.settings.height))
-    throw Error("the stored reference is " + std::to_string(ref.total.width) + "x" +
-                std::to_string(ref.total.height) + "; the sweep renders at that size only");
-  if (st.progress) std::fprintf(stderr, "rastergi sweep: warm-up render\n");
-  {
-    RenderOptions o = grid.front().options;
+  void warm_up(vk::Context& vk, const ClContext& cl, std::size_t i) {
+    if (st.progress) std::fprintf(stderr, "rastergi sweep: warm-up render\n");
+    RenderOptions o = grid[i].options;
     o.progress = false;
     render(vk, cl, scene, o);
   }
-  for (std::size_t i = 0; i < grid.size(); ++i) {
+
+  void rastergi_point(vk::Context& vk, const ClContext& cl, std::size_t i) {
     RenderOptions o = grid[i].options;
     o.progress = false;
     const RenderResult rr = render(vk, cl, scene, o);
     SweepPoint p = score("rastergi", grid[i].label, rr.seconds, rr.total, rr.terms, ref);
-    keep(p, rr.total);
     if (st.progress)
       std::fprintf(stderr, "rastergi sweep: %zu/%zu %-20s %7.2f s  relMSE %.3g\n", i + 1,
                    grid.size(), grid[i].label.c_str(), p.seconds, p.total.relmse);
-    r.points.push_back(std::move(p));
+    keep(std::move(p), rr.total);
   }
 
-  ReferenceOptions ro;
-  ro.seed = st.pt_seed;
-  ro.spp = st.pt_max_spp;
-  ro.max_depth = scene.settings.max_depth;
-  ro.progress = false;
-  std::atomic<bool> stop{false};
-  ro.cancel = &stop;
-  for (unsigned s = st.pt_min_spp; s <= st.pt_max_spp; s *= 2) ro.checkpoints.push_back(s);
-  ro.on_checkpoint = [&](unsigned spp, double seconds, const std::array<Image, 4>& terms,
-                         const Image& total) {
-    SweepPoint p = score("path tracer", std::to_string(spp) + " spp", seconds, total, terms, ref);
-    keep(p, total);
-    if (st.progress)
-      std::fprintf(stderr, "rastergi sweep: path tracer %5u spp %7.2f s  relMSE %.3g\n", spp,
-                   seconds, p.total.relmse);
-    if (p.total.relmse < st.stop_below) stop = true;
-    r.points.push_back(std::move(p));
-  };
-  render_reference(cl, scene, ro);
+  void path_tracer_points(const ClContext& cl) {
+    ReferenceOptions ro;
+    ro.seed = st.pt_seed;
+    ro.spp = st.pt_max_spp;
+    ro.max_depth = scene.settings.max_depth;
+    ro.progress = false;
+    std::atomic<bool> stop{false};
+    ro.cancel = &stop;
+    for (unsigned s = st.pt_min_spp; s <= st.pt_max_spp; s *= 2) ro.checkpoints.push_back(s);
+    ro.on_checkpoint = [&](unsigned spp, double seconds, const std::array<Image, 4>& terms,
+                           const Image& total) {
+      SweepPoint p = score("path tracer", std::to_string(spp) + " spp", seconds, total, terms, ref);
+      if (st.progress)
+        std::fprintf(stderr, "rastergi sweep: path tracer %5u spp %7.2f s  relMSE %.3g\n", spp,
+                     seconds, p.total.relmse);
+      if (p.total.relmse < st.stop_below) stop = true;
+      keep(std::move(p), total);
+    };
+    render_reference(cl, scene, ro);
+  }
+};
+
+}  // namespace
+
+SweepResult run_sweep(vk::Context& vk, const ClContext& cl, const Scene& scene,
+                      const RenderOptions& base, const SweepSettings& st) {
+  SweepRun run(scene, base, st);
+  run.warm_up(vk, cl, 0);
+  for (std::size_t i = 0; i < run.grid.size(); ++i) run.rastergi_point(vk, cl, i);
+  run.path_tracer_points(cl);
+  return run.result;
+}
+
+std::size_t sweep_task_count(const SweepSettings& st, const RenderOptions& base) {
+  return sweep_grid(st.grid, base).size() + 1;
+}
+
+SweepResult run_sweep_task(vk::Context& vk, const ClContext& cl, const Scene& scene,
+                           const RenderOptions& base, const SweepSettings& st, std::size_t task) {
+  SweepRun run(scene, base, st);
+  if (task > run.grid.size())
+    throw Error("--task " + std::to_string(task) + ": the " + st.grid + " grid has tasks 0 to " +
+                std::to_string(run.grid.size()) + " (the last is the path tracer)");
+  if (task == run.grid.size()) {
+    run.path_tracer_points(cl);
+  } else {
+    run.warm_up(vk, cl, task);
+    run.rastergi_point(vk, cl, task);
+  }
+  return run.result;
+}
+
+std::string sweep_task_json(const SweepResult& r, std::size_t task) {
+  nlohmann::json j;
+  j["what"] = "a task of a rastergi sweep: collect the tasks with `rastergi bench --collect`";
+  j["scene"] = r.scene;
+  j["task"] = task;
+  j["reference_noise"] = r.reference_noise;
+  for (const SweepPoint& p : r.points) {
+    nlohmann::json q;
+    q["method"] = p.method;
+    q["settings"] = p.label;
+    q["seconds"] = p.seconds;
+    q["machine"] = p.machine;
+    q["image"] = p.image;
+    q["total"] = {p.total.relmse, p.total.rmse};
+    for (int t = 0; t < 4; ++t) q[kTermNames[t]] = {p.terms[t].relmse, p.terms[t].rmse};
+    j["points"].push_back(q);
+  }
+  return j.dump(2) + "\n";
+}
+
+SweepResult collect_sweep_tasks(const std::vector<std::string>& dirs, const std::string& out) {
+  SweepResult r;
+  std::vector<std::pair<std::size_t, std::vector<SweepPoint>>> tasks;
+  for (const std::string& dir : dirs) {
+    const std::string file = dir + "/sweep-task.json";
+    std::ifstream f(file);
+    if (!f) throw Error(dir + ": no sweep-task.json (is it a `bench --sweep --task` folder?)");
+    try {
+      const nlohmann::json j = nlohmann::json::parse(f);
+      const std::string scene = j.at("scene").get<std::string>();
+      if (r.scene.empty()) r.scene = scene;
+      if (scene != r.scene)
+        throw Error(dir + ": a task of scene " + scene + ", not " + r.scene + " as in " + dirs[0]);
+      r.reference_noise = j.at("reference_noise").get<double>();
+      const std::size_t task = j.at("task").get<std::size_t>();
+      for (const auto& [t, points] : tasks)
+        if (t == task) throw Error(dir + ": task " + std::to_string(task) + " given twice");
+      std::vector<SweepPoint> points;
+      for (const nlohmann::json& q : j.at("points")) {
+        SweepPoint p;
+        p.method = q.at("method").get<std::string>();
+        p.label = q.at("settings").get<std::string>();
+        p.seconds = q.at("seconds").get<double>();
+        p.machine = q.at("machine").get<std::string>();
+        p.image = fs::relative(fs::path(dir) / q.at("image").get<std::string>(), out).string();
+        auto stats = [&](const nlohmann::json& v) {
+          ErrorStats e;
+          e.relmse = v.at(0).get<double>();
+          e.rmse = v.at(1).get<double>();
+          return e;
+        };
+        p.total = stats(q.at("total"));
+        for (int t = 0; t < 4; ++t) p.terms[t] = stats(q.at(kTermNames[t]));
+        points.push_back(std::move(p));
+      }
+      tasks.emplace_back(task, std::move(points));
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(file + ": " + e.what());
+    }
+  }
+  // In task order, as the in-process sweep lists its points.
+  std::sort(tasks.begin(), tasks.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (auto& [t, points] : tasks)
+    for (SweepPoint& p : points) r.points.push_back(std::move(p));
   return r;
 }
 
@@ -201,7 +312,7 @@ std::string sweep_csv(const SweepResult& r) {
   s.precision(6);
   s << "scene,method,settings,seconds,relmse_total,rmse_total";
   for (const char* t : kTermNames) s << ",relmse_" << t << ",rmse_" << t;
-  s << ",pareto,image\n";
+  s << ",pareto,image,machine\n";
   std::vector<CostError> pts;
   for (const SweepPoint& p : r.points) pts.push_back({p.seconds, p.total.relmse});
   std::vector<bool> on_front(r.points.size(), false);
@@ -220,7 +331,7 @@ std::string sweep_csv(const SweepResult& r) {
     s << r.scene << ',' << p.method << ",\"" << p.label << "\"," << p.seconds << ','
       << p.total.relmse << ',' << p.total.rmse;
     for (const ErrorStats& e : p.terms) s << ',' << e.relmse << ',' << e.rmse;
-    s << ',' << (on_front[i] ? 1 : 0) << ',' << p.image << '\n';
+    s << ',' << (on_front[i] ? 1 : 0) << ',' << p.image << ",\"" << p.machine << "\"\n";
   }
   return s.str();
 }
@@ -244,7 +355,9 @@ std::string sweep_svg(const SweepResult& r, const std::vector<double>& levels) {
   return loglog_svg(series, ps);
 }
 
-std::string sweep_table(const SweepResult& r, const std::vector<double>& levels) {
+namespace {
+
+std::string one_machine_table(const SweepResult& r, const std::vector<double>& levels) {
   const std::vector<CostError> ours = front_of(r, "rastergi");
   const std::vector<CostError> pt = front_of(r, "path tracer");
   std::ostringstream s;
@@ -282,6 +395,34 @@ std::string sweep_table(const SweepResult& r, const std::vector<double>& levels)
     s << line;
   }
   return s.str();
+}
+
+}  // namespace
+
+std::string sweep_table(const SweepResult& r, const std::vector<double>& levels) {
+  std::vector<std::string> machines;
+  for (const SweepPoint& p : r.points)
+    if (std::find(machines.begin(), machines.end(), p.machine) == machines.end())
+      machines.push_back(p.machine);
+  if (machines.size() <= 1) return one_machine_table(r, levels);
+  std::string out;
+  for (const std::string& m : machines) {
+    SweepResult mine = r;
+    mine.points.clear();
+    std::size_t ours = 0, pt = 0;
+    for (const SweepPoint& p : r.points)
+      if (p.machine == m) {
+        mine.points.push_back(p);
+        (p.method == "rastergi" ? ours : pt) += 1;
+      }
+    out += "on " + m + ": " + std::to_string(ours) + " rastergi and " + std::to_string(pt) +
+           " path tracer points\n";
+    if (ours && pt)
+      out += one_machine_table(mine, levels);
+    else
+      out += "(no ratio: this machine did not run both methods)\n";
+  }
+  return out;
 }
 
 }  // namespace rg

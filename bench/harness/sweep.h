@@ -33,6 +33,7 @@ struct SweepPoint {
   ErrorStats total;
   std::array<ErrorStats, 4> terms;  // emitted, direct, caustic, indirect
   std::string image;                // the total.exr written for it, relative to the output
+  std::string machine;              // where it ran: times compare only within one machine
 };
 
 struct SweepSettings {
@@ -43,6 +44,7 @@ struct SweepSettings {
   double stop_below = 0.0;  // the path tracer stops once total relMSE is below this
   std::string out;          // folder for the images, the CSV and the plot
   bool progress = false;
+  std::string machine;  // this machine's name and devices, for each point
 };
 
 struct SweepResult {
@@ -57,12 +59,27 @@ std::string reference_dir(const Scene& scene);
 SweepResult run_sweep(vk::Context& vk, const ClContext& cl, const Scene& scene,
                       const RenderOptions& base, const SweepSettings& settings);
 
+// The sweep as independent tasks, for other machines (`bench --sweep --list-tasks`, then
+// `--task N` each, then `--collect`): one task per rastergi setting of the grid (each
+// after its own warm-up render) and a last one for the path tracer's ladder. A task's
+// points are the in-process sweep's: the same errors, their own times.
+std::size_t sweep_task_count(const SweepSettings& settings, const RenderOptions& base);
+SweepResult run_sweep_task(vk::Context& vk, const ClContext& cl, const Scene& scene,
+                           const RenderOptions& base, const SweepSettings& settings,
+                           std::size_t task);
+// A task's result as the JSON `--task` writes (sweep-task.json), and the tasks' folders
+// read back as one sweep, their images' paths relative to `out`. Throws rg::Error
+// naming the folder for a missing or malformed task, or one of another scene.
+std::string sweep_task_json(const SweepResult& r, std::size_t task);
+SweepResult collect_sweep_tasks(const std::vector<std::string>& dirs, const std::string& out);
+
 std::string sweep_csv(const SweepResult& r);
 // Error against time, log-log: every rastergi setting, rastergi's Pareto front, the
 // path tracer.
 std::string sweep_svg(const SweepResult& r, const std::vector<double>& levels);
 // Per error level: the time each method needs (log-log interpolation on its front) and
-// their ratio.
+// their ratio; for points from several machines, one such table per machine that ran
+// both methods (a ratio of times from two machines would mean nothing).
 std::string sweep_table(const SweepResult& r, const std::vector<double>& levels);
 
 }  // namespace rg

@@ -42,6 +42,9 @@ float srgb(float linear) {
 void write_exr(const std::string& path, const Image& img, const Metadata& meta) {
   OIIO::ImageSpec spec(img.width, img.height, 3, OIIO::TypeDesc::FLOAT);
   spec.attribute("compression", "zip");
+  // OpenImageIO stamps the time of writing into an EXR unless DateTime is given; the
+  // same image must give the same bytes (merged reference parts are checked that way).
+  spec.attribute("DateTime", "");
   for (const auto& [k, v] : meta) spec.attribute("rastergi:" + k, v);
   write(path, img, spec, img.rgb.data(), OIIO::TypeDesc::FLOAT);
 }

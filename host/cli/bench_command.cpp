@@ -1,13 +1,18 @@
 // `rastergi bench`: per-stage timings and the overlap profile, the speed-against-error
 // sweep (--sweep), the scaling exponents (--scaling) and the thread partitions
 // (--partitions); the harness itself is in bench/harness/.
+#include <unistd.h>
+
 #include <cstdio>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "bench/harness/bench.h"
 #include "bench/harness/partitions.h"
 #include "bench/harness/scaling.h"
 #include "bench/harness/sweep.h"
+#include "host/base/error.h"
 #include "host/base/output.h"
 #include "host/base/trace.h"
 #include "host/cli/command.h"
@@ -24,20 +29,66 @@ struct BenchArgs {
   std::string csv, json, trace;
   bool sweep = false, partitions = false, scaling = false;
   SweepSettings sweep_settings;
+  bool list_tasks = false;
+  int task = -1;
+  std::vector<std::string> collect;
 };
+
+const std::vector<double> kSweepLevels = {0.01, 0.005, 0.0026, 0.001};
+
+// The host and the devices: sweep times compare only within one of these.
+std::string machine_name(const ClContext& cl, const vk::Context& vk) {
+  char host[256] = "unknown host";
+  gethostname(host, sizeof host - 1);
+  return std::string(host) + " (" + cl.info().device_name + "; " + vk.device_name() + ")";
+}
+
+std::string shell_quoted(const std::string& s) {
+  if (!s.empty() && s.find_first_of(" \t'\"\\$`*?;&|<>()[]{}#~!") == std::string::npos) return s;
+  std::string q = "'";
+  for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
+}
+
+void write_sweep_outputs(const SweepResult& r, const std::string& out) {
+  write_text(out + "/sweep.csv", sweep_csv(r));
+  write_text(out + "/sweep.svg", sweep_svg(r, kSweepLevels));
+  std::printf("%s: time to reach each total relMSE (Pareto fronts, log-log interpolation)\n%s",
+              r.scene.c_str(), sweep_table(r, kSweepLevels).c_str());
+  std::printf("wrote %s/{sweep.csv,sweep.svg}\n", out.c_str());
+}
+
+// One command per task, each self-contained: run them anywhere, then --collect.
+int list_sweep_tasks(const BenchArgs& a) {
+  if (a.scene.empty())
+    throw Error("--list-tasks: name the scene (the sweep needs its stored reference)");
+  const std::size_t n = sweep_task_count(a.sweep_settings, a.options);
+  std::string common = "rastergi bench " + shell_quoted(a.scene) + " --sweep --grid " +
+                       a.sweep_settings.grid + " --pt-max-spp " +
+                       std::to_string(a.sweep_settings.pt_max_spp);
+  for (const std::string& f : render_args(a.options)) common += " " + shell_quoted(f);
+  for (std::size_t i = 0; i < n; ++i)
+    std::printf("%s --task %zu -o %s\n", common.c_str(), i,
+                shell_quoted(a.out + "/task-" + std::to_string(i)).c_str());
+  return 0;
+}
 
 int run_sweep_mode(BenchArgs& a, const Common& c, vk::Context& vk, const ClContext& cl,
                    const Scene& scene) {
   a.sweep_settings.out = a.out;
   a.sweep_settings.progress = !c.quiet;
-  const std::vector<double> levels = {0.01, 0.005, 0.0026, 0.001};
-  a.sweep_settings.stop_below = 0.5 * levels.back();
-  const SweepResult r = run_sweep(vk, cl, scene, a.options, a.sweep_settings);
-  write_text(a.out + "/sweep.csv", sweep_csv(r));
-  write_text(a.out + "/sweep.svg", sweep_svg(r, levels));
-  std::printf("%s: time to reach each total relMSE (Pareto fronts, log-log interpolation)\n%s",
-              scene.name.c_str(), sweep_table(r, levels).c_str());
-  std::printf("wrote %s/{sweep.csv,sweep.svg,images/}\n", a.out.c_str());
+  a.sweep_settings.stop_below = 0.5 * kSweepLevels.back();
+  a.sweep_settings.machine = machine_name(cl, vk);
+  if (a.task >= 0) {
+    const SweepResult r = run_sweep_task(vk, cl, scene, a.options, a.sweep_settings,
+                                         static_cast<std::size_t>(a.task));
+    write_text(a.out + "/sweep-task.json", sweep_task_json(r, static_cast<std::size_t>(a.task)));
+    std::printf("%s: sweep task %d, %zu point(s) on %s\nwrote %s/{sweep-task.json,images/}\n",
+                scene.name.c_str(), a.task, r.points.size(), a.sweep_settings.machine.c_str(),
+                a.out.c_str());
+    return 0;
+  }
+  write_sweep_outputs(run_sweep(vk, cl, scene, a.options, a.sweep_settings), a.out);
   return 0;
 }
 
@@ -55,7 +106,14 @@ int run_scaling_mode(const BenchArgs& a, const Common& c, vk::Context& vk, const
 }
 
 int run_bench_command(BenchArgs& a, const Common& c) {
+  const bool task_mode = a.list_tasks || a.task >= 0 || !a.collect.empty();
+  if (task_mode && !a.sweep) throw Error("--list-tasks, --task and --collect go with --sweep");
+  if (a.list_tasks) return list_sweep_tasks(a);
   check_output_dir(a.out);
+  if (!a.collect.empty()) {
+    write_sweep_outputs(collect_sweep_tasks(a.collect, a.out), a.out);
+    return 0;
+  }
   if (a.partitions) {
     PartitionSettings ps;
     if (!a.scene.empty()) ps.child_args.push_back(a.scene);
@@ -119,6 +177,16 @@ Command add_bench_command(CLI::App& app, const Common& common) {
                   "The sweep's path tracer: its last snapshot, in spp")
       ->default_val(a->sweep_settings.pt_max_spp)
       ->check(CLI::Range(16u, 1u << 20));
+  cmd->add_flag("--list-tasks", a->list_tasks,
+                "With --sweep: print the sweep's points as self-contained commands (--task N), "
+                "to run on any machines; then --collect their folders");
+  cmd->add_option("--task", a->task,
+                  "With --sweep: run one point of the sweep (a --list-tasks line) into the "
+                  "output folder")
+      ->check(CLI::Range(0, 1000));
+  cmd->add_option("--collect", a->collect,
+                  "With --sweep: build sweep.csv, the plot and the table from these task "
+                  "folders (times are compared only within one machine)");
   cmd->add_flag("--scaling", a->scaling,
                 "How each stage grows with triangles (a generated room to 1M), resolution, "
                 "photons, S and D");

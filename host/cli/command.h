@@ -30,6 +30,7 @@ struct Command {
 Command add_render_command(CLI::App& app, const Common& common);
 Command add_bench_command(CLI::App& app, const Common& common);
 Command add_reference_command(CLI::App& app, const Common& common);
+Command add_merge_command(CLI::App& app, const Common& common);
 Command add_photons_command(CLI::App& app, const Common& common);
 Command add_compare_command(CLI::App& app);
 Command add_devices_command(CLI::App& app, const Common& common);

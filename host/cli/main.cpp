@@ -8,6 +8,7 @@
 
 #include "host/base/error.h"
 #include "host/cli/command.h"
+#include "host/reference/reference_part.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"rastergi: rasterization-based global illumination (photon mapping + Vulkan)"};
@@ -20,14 +21,17 @@ int main(int argc, char** argv) {
                  "Vulkan device: index or a name substring "
                  "(default: a GPU if there is one, else lavapipe)");
   app.add_flag("-q,--quiet", common.quiet, "No progress bars");
+  // The version a reference part records: parts of other versions do not merge.
+  app.set_version_flag("--version", "rastergi " + rg::tracer_version());
   app.add_flag("--strict", common.strict,
                "Refuse a scene the loaders would approximate: every loader warning (a default "
                "material, an ignored statement, UTF-16 text, ...) is an error");
   // The first is what runs when no subcommand is given.
   const std::vector<rg::cli::Command> commands = {
       rg::cli::add_render_command(app, common),    rg::cli::add_bench_command(app, common),
-      rg::cli::add_reference_command(app, common), rg::cli::add_photons_command(app, common),
-      rg::cli::add_compare_command(app),           rg::cli::add_devices_command(app, common)};
+      rg::cli::add_reference_command(app, common), rg::cli::add_merge_command(app, common),
+      rg::cli::add_photons_command(app, common),   rg::cli::add_compare_command(app),
+      rg::cli::add_devices_command(app, common)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,6 +1,7 @@
 // The reference path tracer's host side: progressive launches of cl/pathtrace.cl,
-// double-precision accumulation, two independent halves for the noise estimate, and
-// the per-term, total and variance images.
+// exact accumulation (reference_sums.h), two independent halves for the noise
+// estimate, and the per-term, total and variance images; or one part of the launches,
+// for a run spread over machines (reference_part.h).
 #pragma once
 
 #include <array>
@@ -11,6 +12,7 @@
 #include "host/base/image.h"
 #include "host/base/output.h"
 #include "host/opencl/cl_context.h"
+#include "host/reference/reference_sums.h"
 #include "host/scene/scene.h"
 
 namespace rg {
@@ -20,6 +22,9 @@ struct ReferenceOptions {
   unsigned seed = 1;
   unsigned max_depth = 256;
   int width = 0, height = 0;  // 0: the scene's resolution
+  // Part `part` (0-based) of `parts`: a contiguous range of the run's launches
+  // (trace_reference only).
+  unsigned part = 0, parts = 1;
   bool progress = true;
   const std::atomic<bool>* cancel = nullptr;  // set (e.g. by Ctrl-C) to stop after a launch
   // Called when the samples taken first reach each of `checkpoints` (ascending), with
@@ -47,11 +52,25 @@ struct ReferenceResult {
   double mean_relmse() const { return halves_relmse * halves_to_mean; }
 };
 
+// The sums of the run's launches (of its part, with options.parts > 1).
+struct ReferenceTrace {
+  ReferenceSums sums;
+  bool cancelled = false;
+  double seconds = 0.0;
+  double samples_per_second = 0.0;
+};
+ReferenceTrace trace_reference(const ClContext& cl, const Scene& scene,
+                               const ReferenceOptions& options);
+// The images and noise figures of a whole run's sums.
+ReferenceResult finish_reference(const ReferenceSums& sums);
+// Both, for a whole run.
 ReferenceResult render_reference(const ClContext& cl, const Scene& scene,
                                  const ReferenceOptions& options);
 
-// Writes total.exr/png, <term>.exr, variance.exr and reference.json into `dir`.
-void write_reference(const std::string& dir, const Scene& scene, const ReferenceResult& r,
-                     const ReferenceOptions& options, float exposure);
+// Writes total.exr/png, <term>.exr, variance.exr and reference.json into `dir`; `parts`:
+// how many parts were merged into `r` (1: a single run).
+void write_reference(const std::string& dir, const std::string& scene_name,
+                     const std::string& source, const ReferenceResult& r,
+                     const ReferenceOptions& options, float exposure, unsigned parts = 1);
 
 }  // namespace rg
