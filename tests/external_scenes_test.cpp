@@ -32,9 +32,9 @@ void PrintTo(const ExternalCase& c, std::ostream* os) {
   *os << c.scene;
 }
 
-// Both are 64x64, where one sample at the pixel centre (outside the pixels selective AA
-// refines) biases the direct term's mean: +1.0% and +1.6..1.9% at the defaults, +0.1..0.4%
-// on McGuire's box with --spp 16.
+// Both are 64x64, and their direct term's mean is high at the defaults (+1.0%, +1.6..1.9%).
+// On McGuire's box it is +0.4..0.7% without selective AA (--aa-samples 0) and +0.1..0.4%
+// with --spp 16: most of it comes with the extra samples in the AA pixels (accuracy work).
 const ExternalCase kExternal[] = {
     // Four ASCII PLYs, z up, materials in the JSON. Measured: total 0.0011; direct
     // +0.8..1.0%, indirect +0.4..2.2%.
