@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "host/base/embedded_files.h"
@@ -176,11 +177,11 @@ ReferencePart merge_parts(std::vector<ReferencePart> parts, const std::vector<st
   out.key = k;
   out.source = parts[0].source;
   out.sums = ReferenceSums(k.width, k.height);
+  std::set<std::string> devices;
   for (const ReferencePart& p : parts) {
     out.sums.merge(p.sums);
     out.seconds += p.seconds;
-    if (out.device.find(p.device) == std::string::npos)
-      out.device += (out.device.empty() ? "" : "; ") + p.device;
+    if (devices.insert(p.device).second) out.device += (out.device.empty() ? "" : "; ") + p.device;
   }
   if (out.sums.spp() != k.spp)
     throw Error("merge: the parts hold " + std::to_string(out.sums.spp()) + " spp, not " +

@@ -31,12 +31,7 @@ struct FsContext {
 };
 
 bool file_exists(const std::string& path, void* user) {
-  try {
-    static_cast<FsContext*>(user)->files->read(path);
-    return true;
-  } catch (const Error&) {
-    return false;
-  }
+  return static_cast<FsContext*>(user)->files->exists(path);
 }
 std::string expand_path(const std::string& path, void*) {
   return path;

@@ -35,6 +35,10 @@ class DiskFiles : public SceneFiles {
     if (p.is_absolute() || dir.empty()) return p.string();
     return (std::filesystem::path(dir) / p).lexically_normal().string();
   }
+  bool exists(const std::string& path) const override {
+    std::error_code ec;
+    return std::filesystem::is_regular_file(path, ec);
+  }
 };
 
 class EmbeddedFiles : public SceneFiles {
@@ -48,6 +52,15 @@ class EmbeddedFiles : public SceneFiles {
 };
 
 }  // namespace
+
+bool SceneFiles::exists(const std::string& path) const {
+  try {
+    read(path);
+    return true;
+  } catch (const Error&) {
+    return false;
+  }
+}
 
 std::unique_ptr<SceneFiles> disk_files() {
   return std::make_unique<DiskFiles>();

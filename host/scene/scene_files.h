@@ -14,6 +14,8 @@ struct SceneFiles {
   virtual std::string read(const std::string& path) const = 0;
   // `name` as written in a scene file, resolved against the folder `dir` of that file.
   virtual std::string join(const std::string& dir, const std::string& name) const = 0;
+  // Whether `path` can be read; by default by reading it (the disk asks the file system).
+  virtual bool exists(const std::string& path) const;
 };
 
 std::unique_ptr<SceneFiles> disk_files();
