@@ -15,7 +15,7 @@
 namespace rg {
 namespace {
 
-constexpr int kOutPerPixel = 6;  // cl/pathtrace.cl: 4 terms, total, total squared
+constexpr int kOutPerPixel = ReferenceSums::kOutPerPixel;
 constexpr int kSums = ReferenceSums::kSums;
 
 // The mean of `slot` (0-3 a term, 4 the total) over `half` (-1: both).

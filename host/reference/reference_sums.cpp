@@ -10,7 +10,6 @@
 namespace rg {
 namespace {
 
-constexpr int kOutPerPixel = 6;                    // cl/pathtrace.cl: 4 terms, total, total squared
 constexpr double kScale = 18446744073709551616.0;  // 2^64: the fixed point's unit is 2^-64
 
 // A float of the kernel's output in 2^-64 units: exact for every value down to 2^-64
@@ -66,7 +65,7 @@ ReferenceSums::ReferenceSums(int width, int height) : width_(width), height_(hei
 void ReferenceSums::add(const float* out, const Launch& launch) {
   std::vector<Fixed128>& acc = half_[launch.half];
   for (std::size_t i = 0; i < pixels(); ++i) {
-    const float* o = out + i * kOutPerPixel * 4;
+    const float* o = out + i * ReferenceSums::kOutPerPixel * 4;
     for (int s = 0; s < kSums; ++s)
       for (int c = 0; c < 3; ++c) acc[(i * kSums + s) * 3 + c] += to_fixed(o[s * 4 + c]);
     for (int c = 0; c < 3; ++c) sumsq_[i * 3 + c] += to_fixed(o[5 * 4 + c]);

@@ -35,6 +35,8 @@ LaunchRange part_range(std::size_t launches, unsigned index, unsigned parts);
 class ReferenceSums {
  public:
   static constexpr int kSums = 5;  // per half: 4 terms + total
+  // cl/pathtrace.cl's output: float4s a pixel, its 4 terms, total and total squared.
+  static constexpr int kOutPerPixel = 6;
   ReferenceSums() = default;
   ReferenceSums(int width, int height);
 
