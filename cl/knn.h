@@ -24,6 +24,33 @@ inline bool photon_accepted(__global const RgPhoton* p, float3 d, float3 n, floa
          star_contains(star, d);
 }
 
+/* Whether a node of the top levels is out of the search's reach: its photons' box is
+ * outside the box that holds every photon the tests can accept, or farther from q than
+ * sqrt(r2), or none of their normals can pass the normal test (the largest dot with n
+ * over their normals' box is below it; a margin covers rounding). The tree's split
+ * planes alone cannot tell: a node's cell runs on to infinity past its outermost
+ * photons, so a query in empty space (a sealed room beside a lit one, with no photon to
+ * find and the ball never shrinking) would walk every cell along the photons' edge
+ * nearest it; and on a thin wall's dark side, every photon of its lit side lies in the
+ * ball, to be rejected one by one. */
+inline bool node_out_of_reach(__global const RgKdBounds* bounds, uint id, float3 q, float3 n,
+                              float r2, float3 blo, float3 bhi) {
+  if (id == 0u || id >= RG_KD_BOUNDED_NODES) return false;
+  __global const RgKdBounds* b = bounds + id;
+  const float3 lo = vload3(0, b->lo), hi = vload3(0, b->hi);
+  if (lo.x > bhi.x || lo.y > bhi.y || lo.z > bhi.z || hi.x < blo.x || hi.y < blo.y || hi.z < blo.z)
+    return true;
+  const float3 d = fmax(fmax(lo - q, q - hi), (float3)(0.0f));
+  if (dot(d, d) >= r2) return true;
+  const float3 best = fmax(vload3(0, b->normal_lo) * n, vload3(0, b->normal_hi) * n);
+  return best.x + best.y + best.z < RG_NORMAL_COS - 1e-5f;
+}
+
+/* The heap number of a node's child (2 id + side), or 0 past the bounded levels. */
+inline uint child_id(uint id, int high_side) {
+  return id != 0u && id < RG_KD_BOUNDED_NODES ? 2u * id + (uint)high_side : 0u;
+}
+
 /* Whether the far side of a split at `split` on `axis` (q on the low side when delta <
  * 0) reaches into the search box. */
 inline bool far_side_in_box(float delta, int axis, float split, float3 lo, float3 hi) {
@@ -70,9 +97,10 @@ inline void heap_push(KnnHeap* h, int k, float d2, int idx) {
 /* Fills h with the (up to) k nearest photons within max_r2 that photon_accepted takes.
  * Returns the squared search radius that bounds them: the k-th distance when k were
  * found, else max_r2. */
-inline float knn_search(__global const RgPhoton* ph, uint num, float3 q, float3 n, int k,
-                        float max_r2, const Star* star, KnnHeap* h) {
+inline float knn_search(__global const RgPhoton* ph, __global const RgKdBounds* bounds, uint num,
+                        float3 q, float3 n, int k, float max_r2, const Star* star, KnnHeap* h) {
   int lo_s[RG_KD_STACK], hi_s[RG_KD_STACK];
+  uint id_s[RG_KD_STACK];
   float pd_s[RG_KD_STACK];
   int sp = 0;
   h->n = 0;
@@ -82,13 +110,16 @@ inline float knn_search(__global const RgPhoton* ph, uint num, float3 q, float3 
   star_box(star, q, n, slab, &blo, &bhi);
   lo_s[0] = 0;
   hi_s[0] = (int)num;
+  id_s[0] = 1u;
   pd_s[0] = 0.0f;
   sp = 1;
   while (sp > 0) {
     --sp;
     int lo = lo_s[sp], hi = hi_s[sp];
+    uint id = id_s[sp];
     if (pd_s[sp] >= r2) continue; /* the splitting plane is farther than the k-th */
     while (lo < hi) {
+      if (node_out_of_reach(bounds, id, q, n, r2, blo, bhi)) break;
       int mid = lo + (hi - lo) / 2;
       __global const RgPhoton* p = ph + mid;
       float3 pos = vload3(0, p->pos);
@@ -112,11 +143,13 @@ inline float knn_search(__global const RgPhoton* ph, uint num, float3 q, float3 
           far_side_in_box(delta, axis, p->pos[axis], blo, bhi)) {
         lo_s[sp] = flo;
         hi_s[sp] = fhi;
+        id_s[sp] = child_id(id, delta < 0.0f);
         pd_s[sp] = pd;
         ++sp;
       }
       lo = nlo;
       hi = nhi;
+      id = child_id(id, !(delta < 0.0f));
     }
   }
   return h->n == k ? r2 : max_r2;
@@ -125,9 +158,10 @@ inline float knn_search(__global const RgPhoton* ph, uint num, float3 q, float3 
 /* The summed power of every photon within sqrt(r2) that passes the tests above (slab
  * from the maximum radius, as knn_search), and how many there were: the fixed-radius
  * estimate, for counts beyond a private heap. */
-inline float3 range_sum(__global const RgPhoton* ph, uint num, float3 q, float3 n, float r2,
-                        float slab, const Star* star, int* count) {
+inline float3 range_sum(__global const RgPhoton* ph, __global const RgKdBounds* bounds, uint num,
+                        float3 q, float3 n, float r2, float slab, const Star* star, int* count) {
   int lo_s[RG_KD_STACK], hi_s[RG_KD_STACK];
+  uint id_s[RG_KD_STACK];
   int sp = 1;
   float3 sum = (float3)(0.0f);
   *count = 0;
@@ -135,10 +169,13 @@ inline float3 range_sum(__global const RgPhoton* ph, uint num, float3 q, float3 
   star_box(star, q, n, slab, &blo, &bhi);
   lo_s[0] = 0;
   hi_s[0] = (int)num;
+  id_s[0] = 1u;
   while (sp > 0) {
     --sp;
     int lo = lo_s[sp], hi = hi_s[sp];
+    uint id = id_s[sp];
     while (lo < hi) {
+      if (node_out_of_reach(bounds, id, q, n, r2, blo, bhi)) break;
       int mid = lo + (hi - lo) / 2;
       __global const RgPhoton* p = ph + mid;
       float3 d = vload3(0, p->pos) - q;
@@ -159,10 +196,12 @@ inline float3 range_sum(__global const RgPhoton* ph, uint num, float3 q, float3 
           far_side_in_box(delta, axis, p->pos[axis], blo, bhi)) {
         lo_s[sp] = flo;
         hi_s[sp] = fhi;
+        id_s[sp] = child_id(id, delta < 0.0f);
         ++sp;
       }
       lo = nlo;
       hi = nhi;
+      id = child_id(id, !(delta < 0.0f));
     }
   }
   return sum;

@@ -21,7 +21,8 @@ inline Star query_star(__global const RgTriangle* occ_tris, __global const RgBvh
   return star_build(occ, q, n, prm->max_radius, prm->ray_epsilon);
 }
 
-__kernel void density_estimate(__global const RgPhoton* photons, __global const RgQuery* queries,
+__kernel void density_estimate(__global const RgPhoton* photons, __global const RgKdBounds* bounds,
+                               __global const RgQuery* queries,
                                __constant const RgDensityParams* prm,
                                __global const RgTriangle* surf_tris,
                                __global const RgBvhNode* surf_nodes,
@@ -34,7 +35,7 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
   KnnHeap h;
   int k = (int)min(prm->k, (uint)RG_KNN_MAX);
   const float max_r2 = prm->max_radius * prm->max_radius;
-  float r2 = knn_search(photons, prm->num_photons, q, n, k, max_r2, &star, &h);
+  float r2 = knn_search(photons, bounds, prm->num_photons, q, n, k, max_r2, &star, &h);
   float3 sum = (float3)(0.0f);
   int used = 0;
   /* When the k-th photon sets the radius it lies on the ball's edge; counting it would
@@ -54,8 +55,8 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
      * grows as r^2 in a plane, an edge or a corner alike) and sum them all: a fixed
      * radius has no k-th-photon bias, and the noise falls as 1/sqrt(range_count). */
     r2 = min(r2 * (float)prm->range_count / (float)(k - 1), max_r2);
-    sum = range_sum(photons, prm->num_photons, q, n, r2, RG_SLAB_FRACTION * prm->max_radius, &star,
-                    &used);
+    sum = range_sum(photons, bounds, prm->num_photons, q, n, r2, RG_SLAB_FRACTION * prm->max_radius,
+                    &star, &used);
   } else {
     for (int j = first; j < h.n; ++j) sum += vload3(0, photons[h.idx[j]].power);
     used = h.n - first;
@@ -76,15 +77,16 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
 }
 
 /* The neighbour indices (tree order) of each query, unordered, -1 padded. */
-__kernel void knn_indices(__global const RgPhoton* photons, __global const RgQuery* queries,
-                          __constant const RgDensityParams* prm, __global int* out) {
+__kernel void knn_indices(__global const RgPhoton* photons, __global const RgKdBounds* bounds,
+                          __global const RgQuery* queries, __constant const RgDensityParams* prm,
+                          __global int* out) {
   uint i = get_global_id(0);
   if (i >= prm->num_queries) return;
   KnnHeap h;
   int k = (int)min(prm->k, (uint)RG_KNN_MAX);
   const float3 n = vload3(0, queries[i].normal);
   const Star all = star_open(n, prm->max_radius);
-  knn_search(photons, prm->num_photons, vload3(0, queries[i].pos), n, k,
+  knn_search(photons, bounds, prm->num_photons, vload3(0, queries[i].pos), n, k,
              prm->max_radius * prm->max_radius, &all, &h);
   for (int j = 0; j < k; ++j) out[(size_t)i * k + j] = j < h.n ? h.idx[j] : -1;
 }

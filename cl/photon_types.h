@@ -53,6 +53,20 @@ typedef struct RgPhotonParams {
   rg_u32 pass;        /* decorrelates the two passes' sequences */
 } RgPhotonParams;
 
+/* The bounding boxes of a kd-tree node's photons (the node and both subtrees): of their
+ * positions and of their normals, componentwise. Kept for the nodes of the top
+ * RG_KD_BOUND_LEVELS levels (host/scene/kd_tree.h), numbered as a heap: the root 1,
+ * node i's children 2i (its low side) and 2i + 1; index 0 and the nodes past the tree's
+ * end are empty (lo > hi). w unused. */
+#define RG_KD_BOUND_LEVELS 16
+#define RG_KD_BOUNDED_NODES (1u << RG_KD_BOUND_LEVELS)
+typedef struct RgKdBounds {
+  float lo[4];
+  float hi[4];
+  float normal_lo[4];
+  float normal_hi[4];
+} RgKdBounds;
+
 /* A point where a density estimate is wanted. */
 typedef struct RgQuery {
   float pos[3];
@@ -95,6 +109,7 @@ static_assert(sizeof(RgSphere) == 16);
 static_assert(sizeof(RgPhotonParams) == 32);
 static_assert(sizeof(RgQuery) == 32);
 static_assert(sizeof(RgDensityParams) == 40);
+static_assert(sizeof(RgKdBounds) == 64);
 static_assert(sizeof(RgSurfaceHit) == 48);
 #endif
 

@@ -136,8 +136,10 @@ inline Star star_build(Bvh occ, float3 q, float3 n, float R, float eps) {
 }
 
 /* The box holding every point a search may accept: the star, thickened by the slab
- * along n. A kd-tree search skips the subtrees beyond it, so a query beside a wall
- * does not walk the photons behind it one by one. */
+ * along n. A kd-tree search skips the subtrees and nodes beyond it, so a query beside a
+ * wall does not walk the photons behind it one by one. For an axis-aligned normal the
+ * open star's box touches the search disc, so it grows by a few float roundings of its
+ * size and position: a photon a rounding inside the radius is never pruned. */
 inline void star_box(const Star* s, float3 q, float3 n, float slab, float3* lo, float3* hi) {
   float3 a = q, b = q;
   for (int i = 0; i < RG_STAR_RAYS; ++i) {
@@ -145,7 +147,9 @@ inline void star_box(const Star* s, float3 q, float3 n, float slab, float3* lo, 
     a = fmin(a, p);
     b = fmax(b, p);
   }
-  const float3 t = slab * fabs(n);
+  const float3 e = b - a, m = fabs(q);
+  const float pad = 1e-5f * (fmax(fmax(e.x, e.y), e.z) + fmax(fmax(m.x, m.y), m.z));
+  const float3 t = slab * fabs(n) + pad;
   *lo = a - t;
   *hi = b + t;
 }

@@ -54,16 +54,36 @@ std::vector<RgPhoton> synthetic_photons(std::size_t n, unsigned seed) {
   return p;
 }
 
-TEST(Knn, NeighbourSetsEqualBruteForceOverAMillionPhotons) {
-  constexpr std::size_t kPhotons = 1000000, kQueries = 10000;
+// 1M photons on the unit sphere, with their outward normals: every direction, so the
+// queries' normals sit on every border between the tree's normal buckets.
+std::vector<RgPhoton> sphere_photons(std::size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  std::vector<RgPhoton> p(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    RgPhoton& ph = p[i];
+    ph = {};
+    const glm::vec3 d = glm::normalize(glm::vec3(g(rng), g(rng), g(rng)));
+    for (int k = 0; k < 3; ++k) {
+      ph.pos[k] = d[k];
+      ph.normal[k] = d[k];
+      ph.power[k] = 1.0f;
+    }
+    ph.key = static_cast<rg_u32>(i);
+  }
+  return p;
+}
+
+// k-NN from the kernel against brute force over `photons` (a million, before the tree
+// build), queries at photons jittered off them by `jitter` with their normals.
+void expect_knn_matches_brute_force(std::vector<RgPhoton> photons, float radius, float jitter) {
+  const std::size_t kPhotons = photons.size(), kQueries = 10000;
   constexpr unsigned kK = 50;
-  constexpr float kRadius = 0.012f;  // about 55 photons a disc here: the cap matters too
-  std::vector<RgPhoton> photons = synthetic_photons(kPhotons, 1);
   build_kd_tree(photons);
   // Queries at photon positions (so on the surfaces), jittered off them a little.
   std::mt19937 rng(2);
   std::uniform_int_distribution<std::size_t> pick(0, kPhotons - 1);
-  std::uniform_real_distribution<float> jit(-0.003f, 0.003f);
+  std::uniform_real_distribution<float> jit(-jitter, jitter);
   std::vector<RgQuery> q(kQueries);
   for (RgQuery& x : q) {
     const RgPhoton& p = photons[pick(rng)];
@@ -77,7 +97,7 @@ TEST(Knn, NeighbourSetsEqualBruteForceOverAMillionPhotons) {
   PhotonDensity dens(cl, photons);
   DensitySettings s;
   s.k = kK;
-  s.max_radius = kRadius;
+  s.max_radius = radius;
   std::vector<int> got = dens.neighbours(q, s);
 
   // Brute force on two threads: every photon within the radius that passes the normal
@@ -93,9 +113,9 @@ TEST(Knn, NeighbourSetsEqualBruteForceOverAMillionPhotons) {
         const float dx = p.pos[0] - qp.x, dy = p.pos[1] - qp.y, dz = p.pos[2] - qp.z;
         const float d2 = dx * dx + dy * dy + dz * dz;
         // The kernel's normal test and its slab (RG_SLAB_FRACTION of the radius).
-        if (d2 < kRadius * kRadius &&
+        if (d2 < radius * radius &&
             p.normal[0] * qn.x + p.normal[1] * qn.y + p.normal[2] * qn.z >= 0.9f &&
-            std::fabs(dx * qn.x + dy * qn.y + dz * qn.z) <= 0.1f * kRadius)
+            std::fabs(dx * qn.x + dy * qn.y + dz * qn.z) <= 0.1f * radius)
           w.push_back({d2, static_cast<int>(j)});
       }
       std::sort(w.begin(), w.end());
@@ -135,6 +155,16 @@ TEST(Knn, NeighbourSetsEqualBruteForceOverAMillionPhotons) {
   // Both regimes must occur: k found inside the radius, and the radius cap biting.
   EXPECT_GT(full, static_cast<int>(kQueries / 4));
   EXPECT_LT(full, static_cast<int>(kQueries));
+}
+
+TEST(Knn, NeighbourSetsEqualBruteForceOverAMillionPhotons) {
+  // About 55 photons a disc of 0.012 here: the cap matters too.
+  expect_knn_matches_brute_force(synthetic_photons(1000000, 1), 0.012f, 0.003f);
+}
+
+TEST(Knn, NeighbourSetsEqualBruteForceWithNormalsInEveryDirection) {
+  // 80000 photons per unit area: about 56 a disc of 0.015.
+  expect_knn_matches_brute_force(sphere_photons(1000000, 3), 0.015f, 0.001f);
 }
 
 }  // namespace

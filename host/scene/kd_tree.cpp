@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace rg {
 namespace {
@@ -33,7 +34,35 @@ void build(std::vector<RgPhoton>& p, std::size_t lo, std::size_t hi) {
   if (hi - lo == 1) p[lo].axis = 3;
 }
 
+// Node `id`'s boxes are its range's: each level scans every photon once.
+void bound(const std::vector<RgPhoton>& p, std::size_t lo, std::size_t hi, std::uint32_t id,
+           std::vector<RgKdBounds>& out) {
+  if (lo >= hi || id >= RG_KD_BOUNDED_NODES) return;
+  RgKdBounds& b = out[id];  // starts empty (kd_tree_bounds)
+  for (std::size_t i = lo; i < hi; ++i)
+    for (int k = 0; k < 3; ++k) {
+      b.lo[k] = std::min(b.lo[k], p[i].pos[k]);
+      b.hi[k] = std::max(b.hi[k], p[i].pos[k]);
+      b.normal_lo[k] = std::min(b.normal_lo[k], p[i].normal[k]);
+      b.normal_hi[k] = std::max(b.normal_hi[k], p[i].normal[k]);
+    }
+  const std::size_t mid = lo + (hi - lo) / 2;
+  bound(p, lo, mid, 2 * id, out);
+  bound(p, mid + 1, hi, 2 * id + 1, out);
+}
+
 }  // namespace
+
+std::vector<RgKdBounds> kd_tree_bounds(const std::vector<RgPhoton>& photons) {
+  RgKdBounds empty{};
+  for (int k = 0; k < 3; ++k) {
+    empty.lo[k] = empty.normal_lo[k] = INFINITY;
+    empty.hi[k] = empty.normal_hi[k] = -INFINITY;
+  }
+  std::vector<RgKdBounds> out(RG_KD_BOUNDED_NODES, empty);
+  bound(photons, 0, photons.size(), 1, out);
+  return out;
+}
 
 void build_kd_tree(std::vector<RgPhoton>& photons) {
   build(photons, 0, photons.size());

@@ -13,4 +13,9 @@ namespace rg {
 // Reorders `photons` into tree order and sets each one's `axis`.
 void build_kd_tree(std::vector<RgPhoton>& photons);
 
+// The bounding boxes of the top RG_KD_BOUND_LEVELS levels' nodes of a tree that
+// build_kd_tree made, RG_KD_BOUNDED_NODES of them numbered as RgKdBounds says: the
+// search (cl/knn.h) skips a node whose photons all lie out of its reach.
+std::vector<RgKdBounds> kd_tree_bounds(const std::vector<RgPhoton>& photons);
+
 }  // namespace rg

@@ -7,6 +7,7 @@
 #include "host/base/trace.h"
 #include "host/opencl/cl_scene.h"
 #include "host/scene/bvh.h"
+#include "host/scene/kd_tree.h"
 #include "host/stages/photons/irradiance_lattice.h"
 
 namespace rg {
@@ -67,6 +68,7 @@ PhotonDensity::PhotonDensity(const ClContext& cl, const std::vector<RgPhoton>& p
     : cl_(cl),
       count_(photons.size()),
       photons_(cl.upload(photons)),
+      bounds_(cl.upload(kd_tree_bounds(photons))),
       program_(cl.build("photon_density.cl")) {
   const DensityGeometry none;
   const DensityGeometry& g = geometry ? *geometry : none;
@@ -91,8 +93,8 @@ DensityResult PhotonDensity::estimate(const std::vector<RgQuery>& queries,
   ClMem q = cl_.upload(queries);
   ClMem prm = cl_.buffer(sizeof p, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &p);
   ClMem out = cl_.buffer(queries.size() * 4 * sizeof(float), CL_MEM_WRITE_ONLY);
-  set_args(k, photons_, q, prm, surface_tris_, surface_nodes_, occluder_tris_, occluder_nodes_,
-           out);
+  set_args(k, photons_, bounds_, q, prm, surface_tris_, surface_nodes_, occluder_tris_,
+           occluder_nodes_, out);
   r.kernel_seconds = cl_.run(k, queries.size());
   std::vector<float> host(queries.size() * 4);
   cl_.read(out, host.data(), host.size() * sizeof(float));
@@ -112,7 +114,7 @@ std::vector<int> PhotonDensity::neighbours(const std::vector<RgQuery>& queries,
   ClMem q = cl_.upload(queries);
   ClMem prm = cl_.buffer(sizeof p, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &p);
   ClMem o = cl_.buffer(out.size() * sizeof(int), CL_MEM_WRITE_ONLY);
-  set_args(k, photons_, q, prm, o);
+  set_args(k, photons_, bounds_, q, prm, o);
   cl_.run(k, queries.size());
   cl_.read(o, out.data(), out.size() * sizeof(int));
   return out;

@@ -63,7 +63,7 @@ class PhotonDensity {
   const ClContext& cl_;
   std::size_t count_, surface_count_ = 0, occluder_count_ = 0;
   float ray_epsilon_ = 0.0f;
-  ClMem photons_, surface_tris_, surface_nodes_, occluder_tris_, occluder_nodes_;
+  ClMem photons_, bounds_, surface_tris_, surface_nodes_, occluder_tris_, occluder_nodes_;
   ClProgram program_;
 };
 
