@@ -9,8 +9,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <random>
 #include <string>
 #include <vector>
+
+#include <glm/glm.hpp>
 
 #include "host/scene/scene.h"
 #include "host/stages/direct/direct_light.h"
@@ -274,6 +277,223 @@ TEST_P(DirectLightTest, BoxOnFloorHasNoLeaksAndNoGaps) {
       }
     expect_classes(direct, c, s, "box on floor");
   }
+  EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
+}
+
+// The square light [-h, h]^2 at height `height`, facing down (-y), radiance L per
+// channel (1, 2, 3) * L: two emitter triangles, and an 8x8 jittered grid of samples.
+struct SquareLight {
+  std::vector<DirectEmitter> emitters;
+  std::vector<RgLightSample> samples;
+};
+SquareLight square_light(double h, double height, double L) {
+  SquareLight s;
+  const D3 c[4] = {{-h, height, -h}, {h, height, -h}, {h, height, h}, {-h, height, h}};
+  // Wound so that cross(v1 - v0, v2 - v0) points down.
+  const int idx[2][3] = {{0, 1, 2}, {0, 2, 3}};
+  for (const auto& t : idx) {
+    DirectEmitter e{};
+    for (int a = 0; a < 3; ++a) {
+      e.v0[a] = static_cast<float>(c[t[0]][a]);
+      e.v1[a] = static_cast<float>(c[t[1]][a]);
+      e.v2[a] = static_cast<float>(c[t[2]][a]);
+      e.radiance[a] = static_cast<float>(L * (a + 1));
+    }
+    s.emitters.push_back(e);
+  }
+  const int n = 8;
+  const double cell = 2.0 * h / n;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double jx = std::fmod(0.5 + 0.618033988749895 * (i * n + j), 1.0);
+      const double jz = std::fmod(0.5 + 0.754877666246693 * (i * n + j), 1.0);
+      s.samples.push_back(light({-h + (i + jx) * cell, height, -h + (j + jz) * cell}, {0, -1, 0},
+                                L * (2.0 * h) * (2.0 * h) / (n * n)));
+    }
+  return s;
+}
+
+// The irradiance (channel 0) at x with normal n from the square light by the midpoint
+// rule over 1000^2 cells in double, the part below x's horizon left out; with
+// `blocked`, the cells whose segment to x it says is blocked are left out too.
+template <typename Blocked>
+double brute_force(double h, double height, double L, D3 x, D3 n, Blocked&& blocked) {
+  const int cells = 1000;
+  const double dA = (2.0 * h / cells) * (2.0 * h / cells);
+  double e = 0.0;
+  for (int i = 0; i < cells; ++i)
+    for (int j = 0; j < cells; ++j) {
+      const D3 y = {-h + (i + 0.5) * 2.0 * h / cells, height, -h + (j + 0.5) * 2.0 * h / cells};
+      const D3 w = sub(y, x);
+      const double d2 = dot(w, w), d = std::sqrt(d2);
+      const double cos_x = dot(n, w) / d, cos_l = w[1] / d;
+      if (cos_x <= 0.0 || cos_l <= 0.0 || blocked(x, y)) continue;
+      e += L * cos_l * cos_x / d2 * dA;
+    }
+  return e;
+}
+
+// (d) The exact-emitter path. A light 1 wide, 0.05 above the floor (a ceiling-sized
+// light's near field), and points on the floor and floating beside and under it,
+// facing so that the light straddles their horizon: where nothing hides the light the
+// result is its exact irradiance (within 2e-4: float), which 64 point samples miss by
+// their 1/d^2 near field. Then a plate between: its umbra stays exactly 0 and its
+// penumbra is the ratio estimate, within what 64 samples resolve of the truth.
+TEST_P(DirectLightTest, ExactEmittersMakeANearLightExact) {
+  const double scale = GetParam();
+  const double h = 0.5 * scale, height = 0.05 * scale, L = 2.0;
+  const SquareLight sq = square_light(h, height, L);
+  std::vector<RgTriangle> floor;
+  add_quad(floor, -10 * scale, -10 * scale, 10 * scale, 10 * scale, 0.0);
+  std::vector<RgGatherPoint> points;
+  std::vector<D3> normals;
+  for (int i = -12; i <= 12; ++i)
+    for (int j = -3; j <= 3; ++j) {
+      points.push_back(floor_point(0.05 * i, 0.07 * j, 1.0));
+      normals.push_back({0, 1, 0});
+    }
+  const D3 tilted[] = {{1, 0, 0}, {0.6, 0.8, 0}, {0, 0.3, -1}};
+  for (const D3& n : tilted)
+    for (int i = -4; i <= 4; ++i) {
+      const double len = std::sqrt(dot(n, n));
+      RgGatherPoint p = floor_point(0.11 * i, 0.05, 1.0);
+      p.pos[1] = 0.02f;
+      for (int a = 0; a < 3; ++a) p.normal[a] = static_cast<float>(n[a] / len);
+      points.push_back(p);
+      normals.push_back({n[0] / len, n[1] / len, n[2] / len});
+    }
+  for (RgGatherPoint& p : points)
+    for (float& v : p.pos) v = static_cast<float>(v * scale);
+
+  vk::Context ctx(vk::VkOptions{.device = "", .validation = true});
+  const auto never = [](D3, D3) { return false; };
+  {
+    const vk::SceneGeometry geometry(ctx, floor);
+    DirectLight direct(ctx, geometry, DirectLightSettings{});
+    const std::vector<float> exact = direct.irradiance(points, sq.samples, sq.emitters);
+    const std::vector<float> sampled = direct.irradiance(points, sq.samples);
+    int off = 0;
+    double worst = 0.0, worst_sampled = 0.0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const double want = brute_force(h, height, L, d3(points[i].pos), normals[i], never);
+      ASSERT_GT(want, 0.0);
+      const double err = std::abs(exact[3 * i] - want) / want;
+      worst = std::max(worst, err);
+      worst_sampled = std::max(worst_sampled, std::abs(sampled[3 * i] - want) / want);
+      if (!(err <= 2e-4) && ++off <= 5)
+        ADD_FAILURE() << "point (" << points[i].pos[0] << ", " << points[i].pos[1] << ", "
+                      << points[i].pos[2] << "): E " << exact[3 * i] << ", exact " << want;
+      EXPECT_FLOAT_EQ(exact[3 * i + 1], 2.0f * exact[3 * i]);
+      EXPECT_FLOAT_EQ(exact[3 * i + 2], 3.0f * exact[3 * i]);
+    }
+    std::printf(
+        "near light, scale %g: %zu points, worst rel err %.2e exact emitters, %.2e from the 64 "
+        "samples alone\n",
+        scale, points.size(), worst, worst_sampled);
+    EXPECT_EQ(off, 0);
+  }
+  {
+    // A plate halfway up, over x > x0: a segment to the light cell at x = c meets it
+    // where (x + c) / 2 > x0, so x < 2 x0 - h sees all of the light and x > 2 x0 + h
+    // none of it.
+    std::vector<RgTriangle> tris = floor;
+    const double plate_y = 0.025 * scale, x0 = 0.1 * scale;
+    add_quad(tris, x0, -2 * scale, 2 * scale, 2 * scale, plate_y);
+    const auto plate = [&](D3 a, D3 b) {
+      const double t = (plate_y - a[1]) / (b[1] - a[1]);
+      if (!(t > 0.0 && t < 1.0)) return false;
+      return a[0] + t * (b[0] - a[0]) > x0;
+    };
+    const vk::SceneGeometry geometry(ctx, tris);
+    DirectLight direct(ctx, geometry, DirectLightSettings{});
+    std::vector<RgGatherPoint> row;
+    for (int i = -40; i <= 100; ++i) row.push_back(floor_point(0.01 * i * scale, 0.0, 1.0));
+    const std::vector<float> e = direct.irradiance(row, sq.samples, sq.emitters);
+    const std::vector<float> e_sampled = direct.irradiance(row, sq.samples);
+    double sum_sampled = 0.0;
+    for (std::size_t i = 0; i < row.size(); ++i) sum_sampled += e_sampled[3 * i];
+    int umbra = 0, lit_off = 0;
+    double sum = 0.0, sum_want = 0.0;
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      const D3 x = d3(row[i].pos);
+      const double want = brute_force(h, height, L, x, {0, 1, 0}, plate);
+      if (x[0] > 2.0 * x0 + h + 0.02 * scale) {
+        ++umbra;
+        EXPECT_EQ(e[3 * i], 0.0f) << "x " << x[0];
+      }
+      if (x[0] < 2.0 * x0 - h - 1e-9 * scale)
+        lit_off += !(std::abs(e[3 * i] - want) <= 2e-4 * want);
+      sum += e[3 * i];
+      sum_want += want;
+    }
+    std::printf(
+        "plate over the near light, scale %g: %d umbra points, row sum %.5f of %.5f (from the "
+        "samples alone %.5f)\n",
+        scale, umbra, sum, sum_want, sum_sampled);
+    EXPECT_GT(umbra, 10);
+    EXPECT_EQ(lit_off, 0);
+    EXPECT_NEAR(sum / sum_want, 1.0, 0.045);  // 0.971 measured; the samples alone 1.358
+  }
+  EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
+}
+
+// (e) A gather point on an emitter (emitters may be diffuse too) lies in its plane to a
+// rounding either way, and must get nothing from it, as from its samples, while another
+// light shines on it exactly: a tilted light A under the square light B, points spread
+// over A.
+TEST(DirectLight, AnEmitterNeverLightsItself) {
+  const double h = 0.5, height = 1.0, L = 2.0;
+  SquareLight sq = square_light(h, height, L);
+  const glm::dvec3 n = glm::normalize(glm::dvec3(0.3, 1.0, 0.2));
+  const glm::dvec3 t = glm::normalize(glm::cross(n, glm::dvec3(0, 0, 1)));
+  const glm::dvec3 b = glm::cross(n, t);
+  const double r = 0.4, eps = 1e-5;
+  const glm::dvec3 c[4] = {-r * t - r * b, r * t - r * b, r * t + r * b, -r * t + r * b};
+  std::vector<RgTriangle> geometry;
+  for (const auto& tr : {std::array<int, 3>{0, 1, 2}, std::array<int, 3>{0, 2, 3}}) {
+    geometry.push_back(tri({c[tr[0]].x, c[tr[0]].y, c[tr[0]].z},
+                           {c[tr[1]].x, c[tr[1]].y, c[tr[1]].z},
+                           {c[tr[2]].x, c[tr[2]].y, c[tr[2]].z}));
+    DirectEmitter e{};
+    for (int a = 0; a < 3; ++a) {
+      e.v0[a] = geometry.back().v0[a];
+      e.v1[a] = geometry.back().v1[a];
+      e.v2[a] = geometry.back().v2[a];
+      e.radiance[a] = 5.0f;
+    }
+    e.v0[3] = static_cast<float>(eps);
+    sq.emitters.push_back(e);
+  }
+  ASSERT_GT(glm::dot(glm::cross(c[1] - c[0], c[2] - c[0]), n), 0.0);  // A faces up, to B
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      const glm::dvec3 y = (-r + (i + 0.5) * r / 2) * t + (-r + (j + 0.5) * r / 2) * b + eps * n;
+      sq.samples.push_back(light({y.x, y.y, y.z}, {n.x, n.y, n.z}, 5.0 * (2 * r) * (2 * r) / 16));
+    }
+  std::vector<RgGatherPoint> points;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.95 * r, 0.95 * r);
+  for (int k = 0; k < 400; ++k) {
+    const glm::vec3 p = glm::vec3(u(rng) * t + u(rng) * b);  // on A, rounded to float
+    RgGatherPoint g{};
+    for (int a = 0; a < 3; ++a) {
+      g.pos[a] = p[a];
+      g.normal[a] = static_cast<float>(n[a]);
+    }
+    points.push_back(g);
+  }
+  vk::Context ctx(vk::VkOptions{.device = "", .validation = true});
+  const vk::SceneGeometry geo(ctx, geometry);
+  DirectLight direct(ctx, geo, DirectLightSettings{});
+  const std::vector<float> e = direct.irradiance(points, sq.samples, sq.emitters);
+  const auto never = [](D3, D3) { return false; };
+  int off = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const double want = brute_force(h, height, L, d3(points[i].pos), {n.x, n.y, n.z}, never);
+    if (!(std::abs(e[3 * i] - want) <= 2e-4 * want) && ++off <= 5)
+      ADD_FAILURE() << "point " << i << ": E " << e[3 * i] << ", B's alone " << want;
+  }
+  EXPECT_EQ(off, 0);
   EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
 }
 

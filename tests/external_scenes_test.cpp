@@ -32,18 +32,19 @@ void PrintTo(const ExternalCase& c, std::ostream* os) {
   *os << c.scene;
 }
 
-// Both are 64x64, and their direct term's mean is high at the defaults (+1.0%, +1.6..1.9%).
-// On McGuire's box it is +0.4..0.7% without selective AA (--aa-samples 0) and +0.1..0.4%
-// with --spp 16: most of it comes with the extra samples in the AA pixels (accuracy work).
+// Both are 64x64. Their direct term's mean was high at the defaults (+1.0%, +1.6..1.9%):
+// the one G-buffer pass sat at a seeded sub-pixel offset, the same in every pixel, and
+// the direct term's 64 point samples had the near field of the light. With the pass at
+// the pixel centres and the emitters exact, it is within 0.3% (figures below, before
+// in brackets).
 const ExternalCase kExternal[] = {
-    // Four ASCII PLYs, z up, materials in the JSON. Measured: total 0.0011; direct
-    // +0.8..1.0%, indirect +0.4..2.2%.
-    {"luxcore-cornell", 0.0022, {{RG_TERM_DIRECT, 0.015}, {RG_TERM_INDIRECT, 0.033}}},
+    // Four ASCII PLYs, z up, materials in the JSON. Measured: total 0.00055 (0.0011);
+    // direct +0.09..0.14% (+0.8..1.0%), indirect +0.1..1.7%.
+    {"luxcore-cornell", 0.0009, {{RG_TERM_INDIRECT, 0.025}}},
     // OBJ/MTL with negative indices and a face doubled on itself. Measured: total
-    // 0.00154; direct +1.55..1.86%, indirect +0.9..1.65%, total +0.7..0.84%.
-    {"mcguire-cornellbox-original",
-     0.003,
-     {{RG_TERM_DIRECT, 0.028}, {RG_TERM_INDIRECT, 0.025}, {kTotal, 0.0125}}},
+    // 0.00057 (0.00154); direct -0.1..-0.3% (+1.55..1.86%), indirect +0.3..0.9%, total
+    // -0.03..+0.16% (+0.7..0.84%).
+    {"mcguire-cornellbox-original", 0.0009, {{RG_TERM_INDIRECT, 0.0135}}},
 };
 
 class ExternalScene : public ::testing::TestWithParam<ExternalCase> {};

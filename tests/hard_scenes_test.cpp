@@ -40,48 +40,49 @@ struct HardCase {
   bool analytic_emitted = false;
 };
 
-// relMSE bounds: about twice the relMSE each scene has at the defaults on this machine
-// (measured values in the comments; the issue 7 notes have them all). They say "no
-// worse than now"; the two cases that were wrong (thin wall, flipped wall) have their
-// own tests below, held to what is right. The mean bounds beyond 1% are regression
-// bounds too (about 1.5x the measured |ratio - 1|, in the comments): biases of the
-// direct, indirect and caustic estimates that the accuracy work has to remove.
+// relMSE bounds: about 1.5x the relMSE each scene has at the defaults on this machine
+// (measured values in the comments, with what they were before the direct term's
+// emitters were made exact and the one-pass G-buffer moved to the pixel centres; the
+// issue 15 note has the table). They say "no worse than now"; the two cases that were
+// wrong (thin wall, flipped wall) have their own tests below, held to what is right.
+// The mean bounds beyond 1% are regression bounds too (about 1.5x the measured
+// |ratio - 1|, in the comments): biases of the indirect and caustic estimates that the
+// accuracy work has to remove.
 const HardCase kCases[] = {
-    {"flush-light", {{kTotal, 0.003}}},  // 0.00081: the light in the ceiling's plane
+    {"flush-light", {{kTotal, 0.0007}}},  // 0.00044 (0.00081): the light in the ceiling's plane
     {"coplanar-quads",
-     {{kTotal, 0.006}},                             // 0.0026: z-fighting, same material
-     {{RG_TERM_INDIRECT, 0.09}, {kTotal, 0.017}}},  // indirect -4.2..-6.2%, total -1.1%
+     {{kTotal, 0.0038}},                            // 0.0025 (0.0026): z-fighting, same material
+     {{RG_TERM_INDIRECT, 0.09}, {kTotal, 0.017}}},  // indirect -4.3..-6.6%, total -1.0..-1.2%
     {"tiny-light",
-     {{RG_TERM_DIRECT, 0.004}, {RG_TERM_INDIRECT, 0.002}},  // 0.0020, 0.00084 (1 mm^2 light)
+     {{RG_TERM_DIRECT, 0.0007}, {RG_TERM_INDIRECT, 0.001}},  // 0.00045 (0.0020), 0.00068
+                                                             // (0.00084): a 1 mm^2 light
      {},
      true},
     {"subpixel-light",
-     {{kTotal, 0.009}},  // 0.0047 (direct 0.0062: the light's grazing
-                         // near field; reference noise 7e-4)
-     {{RG_TERM_INDIRECT, 0.015}, {RG_TERM_CAUSTIC, 0.1}}},  // +0.7..+1.0%, -5.2..-6.8%
+     {{kTotal, 0.003}},           // 0.0020 (0.0047; direct 0.0012, was 0.0062: the
+                                  // light's grazing near field; reference noise 7e-4)
+     {{RG_TERM_CAUSTIC, 0.06}}},  // -3.0..-4.1%
     {"large-light",
-     {{kTotal, 0.03}},           // 0.0153: direct from 64 points of a ceiling-sized
-                                 // light (direct 0.052, 0.025, 0.0053 at S = 64,
-                                 // 256, 1024)
-     {{RG_TERM_DIRECT, 0.05}}},  // -2.2..-3.4%
-    {"grazing-light",
-     {{kTotal, 0.008}},           // 0.0032: 1 degree from edge-on, 1 mm from the wall
-     {{RG_TERM_DIRECT, 0.025}}},  // -1.6% (red) .. +1.05% (blue)
+     {{kTotal, 0.0008}},                   // 0.00051 (0.0153; direct 0.00081, was 0.052: 64
+                                           // points of a ceiling-sized light, now only its shadows)
+     {{RG_TERM_DIRECT, 0.0125}}},          // -0.35..-0.82% (was -2.2..-3.4%)
+    {"grazing-light", {{kTotal, 0.002}}},  // 0.0013 (0.0032): 1 degree from edge-on, 1 mm
+                                           // from the wall
     {"tir-slab",
-     {{kTotal, 0.012}},            // 0.0060 (the reference's own noise: 0.002)
-     {{RG_TERM_INDIRECT, 0.03}}},  // -1.3..-2.0%
+     {{kTotal, 0.008}},            // 0.0054 (0.0060; the reference's own noise: 0.002)
+     {{RG_TERM_INDIRECT, 0.02}}},  // -0.9..-1.3%
     {"nested-glass",
-     {{kTotal, 0.02}},             // 0.0088 (reference noise 0.002)
-     {{RG_TERM_CAUSTIC, 0.036}}},  // -1.7..-2.4%
+     {{kTotal, 0.0057}},           // 0.0038 (0.0082; reference noise 0.002)
+     {{RG_TERM_CAUSTIC, 0.015}}},  // -0.7..-1.0%
     {"camera-in-glass",
-     {{kTotal, 0.004}},                                    // 0.0017
-     {{RG_TERM_DIRECT, 0.018}, {RG_TERM_CAUSTIC, 0.06}}},  // -1.2%, +3.7..+4.0%
-    {"mirror-mirror",
-     {{kTotal, 0.008}},           // 0.0034: chains cut at depth 16 or weight 1e-3
-     {{RG_TERM_DIRECT, 0.026}}},  // -1.75%
+     {{kTotal, 0.0022}},                   // 0.0015 (0.0017)
+     {{RG_TERM_CAUSTIC, 0.04}}},           // +2.4..+2.7%
+    {"mirror-mirror", {{kTotal, 0.005}}},  // 0.0033 (0.0034): chains cut at depth 16 or
+                                           // weight 1e-3
     {"degenerate",
-     {{kTotal, 0.004}},             // 0.0013: zero-area, needle, duplicate, non-manifold
-     {{RG_TERM_INDIRECT, 0.038}}},  // -1.8..-2.5%
+     {{kTotal, 0.0012}},            // 0.00078 (0.0013): zero-area, needle, duplicate,
+                                    // non-manifold
+     {{RG_TERM_INDIRECT, 0.038}}},  // -2.0..-3.0%
 };
 
 // For gtest's test names and messages: the scene, not the struct's bytes.

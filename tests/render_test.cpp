@@ -41,9 +41,9 @@ RenderOptions few_photons() {
 }
 
 // The direct term's error at S/4, S/2 and the default S: it falls as S doubles (the
-// error of the light sampling, seen as banding in the penumbrae), and at the default S
-// it is far below the bound (1e-4 measured; pixel sampling at 4 G-buffer passes is most
-// of what is left).
+// light samples estimate the shadowed share of the exact unshadowed light, so what is
+// left is banding in the penumbrae), and at the default S it is well below the bound
+// (measured 1.9e-4, 1.4e-4, 7.5e-5; 1e-4 at S when the samples carried the light too).
 TEST(Render, CornellBoxDirectMatchesReferenceAndFallsWithS) {
   Scene s = load_scene(test::source_path("scenes/cornell-box"));
   const Image ref = ref_term("cornell-box", "direct");
@@ -57,7 +57,7 @@ TEST(Render, CornellBoxDirectMatchesReferenceAndFallsWithS) {
     EXPECT_LT(e, prev) << "S = " << n;
     prev = e;
   }
-  EXPECT_LT(prev, 0.002);
+  EXPECT_LT(prev, 0.00012);
 }
 
 // The emitted term is exact wherever a pixel is all light or all not light (the
@@ -164,11 +164,14 @@ TEST(Render, CornellBoxTermsMatchReference) {
   const TermErrors e = term_errors("cornell-box", r);
   const double prov = relmse(provisional_indirect(s, r), ref_term("cornell-box", "indirect"));
   std::printf("cornell-box: provisional indirect %.3g\n", prov);
-  EXPECT_LT(e.direct, 0.002);
-  EXPECT_LT(e.indirect, 0.003);
+  // Measured: direct 7.5e-5, indirect 2.9e-4, total 2.7e-4 (before the direct term's
+  // emitters were exact and the one G-buffer pass at the pixel centres: 1.7e-4, 3.1e-4,
+  // 3.6e-4); bounds about 1.5x.
+  EXPECT_LT(e.direct, 0.00012);
+  EXPECT_LT(e.indirect, 0.00045);
   EXPECT_LT(e.indirect, prov);
-  EXPECT_LT(e.total, 0.005);
-  expect_means_match("cornell-box", r, {{RG_TERM_INDIRECT, 0.013}});  // +0.34..+0.85%
+  EXPECT_LT(e.total, 0.00042);
+  expect_means_match("cornell-box", r, {{RG_TERM_INDIRECT, 0.012}});  // +0.3..+0.8%
 }
 
 // cornell-caustics at defaults: direct, emitted (the light seen in the mirror sphere and
@@ -180,13 +183,15 @@ TEST(Render, CornellCausticsTermsMatchReference) {
   RenderResult r = render_checked(s, RenderOptions());
   expect_emitted_matches(r.terms[RG_TERM_EMITTED], ref_term("cornell-caustics", "emitted"), 0.001);
   const TermErrors e = term_errors("cornell-caustics", r);
-  EXPECT_LT(e.direct, 0.002);
+  // Measured: direct 6.5e-5, caustic 4.1e-4, indirect 2.0e-4, total 4.4e-4 (before:
+  // 2.5e-4, 6.1e-4, 2.1e-4, 7.7e-4); bounds about 1.5x, the caustic's as above.
+  EXPECT_LT(e.direct, 0.0001);
   EXPECT_LT(e.caustic, 0.002);
-  EXPECT_LT(e.indirect, 0.004);
-  EXPECT_LT(e.total, 0.01);
-  // direct +0.6..+0.9%, indirect +0.8..+0.9%, caustic -0.8..-1.3%
-  expect_means_match("cornell-caustics", r,
-                     {{RG_TERM_DIRECT, 0.014}, {RG_TERM_INDIRECT, 0.014}, {RG_TERM_CAUSTIC, 0.02}});
+  EXPECT_LT(e.indirect, 0.0003);
+  EXPECT_LT(e.total, 0.00066);
+  // indirect +0.75..+0.8%, caustic +0.1..+0.5% (the direct mean, +0.6..+0.9% before, is
+  // within 0.5% now)
+  expect_means_match("cornell-caustics", r, {{RG_TERM_INDIRECT, 0.012}, {RG_TERM_CAUSTIC, 0.0075}});
 }
 
 // The final gather's indirect term converges as the directions D and the resolution R

@@ -49,11 +49,15 @@ PhotonStageSettings photon_settings(const RenderOptions& o, const vk::Context& v
   return s;
 }
 
-// G-buffer: one pass a sub-pixel position.
+// G-buffer: one pass a sub-pixel position. With one pass, the sequence starts at the
+// pixel centre: every pixel that gets no AA samples has it as its only sample, and at
+// one seeded offset shared by the whole image its error would not average out over the
+// pixels (a term's image mean moved by up to 1.6% with the seed at 64x64). The AA
+// samples follow in the same Kronecker sequence, as well spread from any start.
 Primary gbuffer_stage(vk::Context& vk, const vk::SceneGeometry& geometry, const Scene& scene, int w,
                       int h, const RenderOptions& o) {
   Primary p;
-  const std::vector<float> all = pixel_jitter(o.spp + o.aa.extra, o.seed);
+  const std::vector<float> all = pixel_jitter(o.spp + o.aa.extra, o.seed, o.spp == 1);
   p.jitter.assign(all.begin(), all.begin() + 2 * o.spp);
   p.extra_jitter.assign(all.begin() + 2 * o.spp, all.end());
   GBufferPass gbuf(vk, geometry);
@@ -105,17 +109,21 @@ std::future<CausticEstimate> start_caustics(const ClContext& cl, const PhotonSta
   return std::async(serial ? std::launch::deferred : std::launch::async, task);
 }
 
-// Direct light: one shadow map a light sample.
+// Direct light: one shadow map a light sample, for the shadowed share of the emitters'
+// exact irradiance while there are no more emissive triangles than samples (then the
+// per-point sum over them costs less than the sample loop).
 std::vector<float> direct_stage(vk::Context& vk, const vk::SceneGeometry& geometry,
                                 const Scene& scene, const SceneArrays& arrays,
                                 const std::vector<RgGatherPoint>& points, const RenderOptions& o,
                                 RenderResult& r, double& device_seconds) {
   const std::vector<RgLightSample> ls = light_samples(scene, arrays, o.light_samples, o.seed);
   r.light_samples = ls.size();
+  const std::vector<DirectEmitter> emitters = direct_emitters(scene, arrays, o.light_samples);
+  r.direct_exact_emitters = emitters.size();
   DirectLight direct(vk, geometry, DirectLightSettings{.shadow_res = o.shadow_res});
   Progress bar("shadow maps", static_cast<double>(ls.size()), o.progress);
   std::vector<float> e =
-      direct.irradiance(points, ls, [&](uint32_t done, uint32_t) { bar.update(done); });
+      direct.irradiance(points, ls, emitters, [&](uint32_t done, uint32_t) { bar.update(done); });
   bar.finish();
   device_seconds = direct.last_device_seconds();
   return e;
@@ -266,6 +274,7 @@ void write_render(const std::string& dir, const Scene& scene, const RenderResult
   j["resolution"] = {r.total.width, r.total.height};
   j["spp"] = o.spp;
   j["light_samples"] = r.light_samples;
+  j["direct_exact_emitters"] = r.direct_exact_emitters;
   j["shadow_res"] = o.shadow_res;
   j["photons"] = {{"global_emitted", o.photons.global_photons},
                   {"caustic_emitted", o.photons.caustic_photons},

@@ -51,6 +51,7 @@ struct RenderResult {
   Image total;
   std::vector<StageTime> stages;
   std::size_t gather_points = 0, light_samples = 0, aa_pixels = 0;
+  std::size_t direct_exact_emitters = 0;  // emitters made exact in the direct term (0: none)
   std::size_t emitter_pieces = 0;         // pixel pieces of the emitters' images (emitter_images.h)
   std::size_t chain_emission_pixels = 0;  // pixels whose chains' emission was sampled
   std::vector<std::uint8_t> aa_mask;      // the pixels selective AA gave extra samples

@@ -3,6 +3,17 @@
 // batch, look x up in the sample's shadow map and, where visible, add
 // power * max(0, n_l.w) * max(0, n_x.-w) / d^2 to x's irradiance (one invocation per
 // point, so the read-modify-write of its own element needs no atomics).
+//
+// With the emitters given (num_emitters > 0), the samples estimate only what share of
+// the light is in shadow, and the light itself is exact (Heitz et al. 2018, "Combining
+// analytic direct illumination and stochastic shadows"): the pass also sums every
+// sample's term unshadowed, U, and the last batch writes E = A * S / U per channel,
+// where S is the shadowed sum and A the exact unshadowed irradiance of the emissive
+// triangles (Lambert's formula for a polygon, clipped to x's horizon). Where nothing
+// hides the light, S = U bit for bit and E = A: no noise and no 1/d^2 near field, which
+// point samples of a large or near light have without bound. In a penumbra E is a ratio
+// estimate: consistent, its bias O(1 / samples). A point whose samples all miss its
+// hemisphere (U = 0) gets 0, as it did from the samples alone.
 
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.glsl"
@@ -26,7 +37,18 @@ layout(push_constant) uniform Push {
   uint count;         // samples in this batch; sample k's maps are layers 3k..3k+2
   uint num_points;
   uint res;           // texels along a face's edge
+  uint num_emitters;  // 0: irradiance is the samples' sum alone
+  uint last_batch;    // 1: write A * S / U (num_emitters > 0)
 } pc;
+
+struct Emitter {  // DirectEmitter (direct_light.h): an emissive triangle
+  vec4 v0;          // w: how far in front of it its light samples sit
+  vec4 v1;
+  vec4 v2;
+  vec4 radiance;
+};
+layout(std430, binding = 6) readonly buffer Emitters { Emitter emitters[]; };
+layout(std430, binding = 7) buffer Unshadowed { vec4 unshadowed[]; };
 
 // The test. A shadow map that stores depths must compare them with a bias, and any
 // bias lets light leak under a contact edge for receivers closer than the bias to the
@@ -131,12 +153,60 @@ bool occluded(uint k, float lt, float lb, float ln, vec3 y, vec3 p, float texel)
   return false;
 }
 
+// The integral of cos(n_x, w) over the directions w from x to the front of emitter e
+// that lie above x's horizon: its irradiance at x over its radiance. Lambert's formula
+// over the triangle clipped to the horizon, with each edge's angle from atan (acos of
+// a dot near 1 loses the small angles of a far light). Its edge terms cancel to the
+// result, so their relative rounding error, about float epsilon * distance / size,
+// grows as the emitter shrinks in view; the midpoint rule's, about (size / distance)^2,
+// falls. They meet near 1e-5 at a size of 1/256 of the distance, where the midpoint
+// rule takes over.
+float projected_solid_angle(vec3 x, vec3 nx, Emitter e) {
+  vec3 a = e.v0.xyz - x, b = e.v1.xyz - x, c = e.v2.xyz - x;
+  vec3 ne = cross(b - a, c - a);
+  // x behind the emitter's plane, or no farther in front than its samples sit: none of
+  // them lights x then (their cos_l <= 0), and neither does the emitter. A gather point
+  // on the emitter itself (it may be diffuse too) is in its plane to a rounding either
+  // way; taken as in front, it would get the emitter's own light, up to pi * L.
+  if (!(dot(ne, a) < -e.v0.w * length(ne))) return 0.0;
+  vec3 centre = (a + b + c) / 3.0;
+  float dist = length(centre);
+  float size = max(max(length(b - a), length(c - b)), length(a - c));
+  if (size < dist / 256.0) {
+    float area = 0.5 * length(ne);
+    float cos_l = -dot(ne, centre) / (2.0 * area * dist);
+    return area * cos_l * max(0.0, dot(nx, centre) / dist) / (dist * dist);
+  }
+  vec3 tri[3] = vec3[3](a, b, c);
+  vec3 poly[4];
+  int m = 0;
+  for (int k = 0; k < 3; ++k) {
+    vec3 p = tri[k], q = tri[(k + 1) % 3];
+    float hp = dot(nx, p), hq = dot(nx, q);
+    if (hp >= 0.0) poly[m++] = p;
+    if ((hp >= 0.0) != (hq >= 0.0)) poly[m++] = p + (q - p) * (hp / (hp - hq));
+  }
+  if (m < 3) return 0.0;
+  float sum = 0.0;
+  for (int k = 0; k < m; ++k) {
+    vec3 p = poly[k], q = poly[(k + 1) % m];
+    float lp = length(p), lq = length(q);
+    if (!(lp > 0.0) || !(lq > 0.0)) continue;
+    p /= lp;
+    q /= lq;
+    vec3 cr = cross(p, q);
+    float s = length(cr);
+    if (s > 0.0) sum += atan(s, dot(p, q)) * dot(nx, cr) / s;
+  }
+  return 0.5 * abs(sum);
+}
+
 void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= pc.num_points) return;
   vec3 x = points[i].pos;
   vec3 nx = points[i].normal;
-  vec3 e = vec3(0.0);
+  vec3 e = vec3(0.0), u = vec3(0.0);
   for (uint k = 0u; k < pc.count; ++k) {
     uint s = pc.first_sample + k;
     vec3 y = samples[s].pos.xyz;
@@ -149,8 +219,27 @@ void main() {
     if (cos_l <= 0.0 || cos_x <= 0.0) continue;  // behind the light, or x faces away
     float texel = 2.0 * d / float(pc.res);
     vec3 ql = q + nx * (kNormalOffset * texel);  // cos_x > 0: nx points toward y
+    vec3 term = samples[s].power.rgb * (cos_l * cos_x / (d * d));
+    u += term;
     if (!occluded(k, dot(fr.t.xyz, ql), dot(fr.b.xyz, ql), dot(fr.n.xyz, ql), y, y + ql, texel))
-      e += samples[s].power.rgb * (cos_l * cos_x / (d * d));
+      e += term;
   }
-  irradiance[i].rgb += e;
+  vec3 shadowed = irradiance[i].rgb + e;
+  if (pc.num_emitters == 0u) {
+    irradiance[i].rgb = shadowed;
+    return;
+  }
+  vec3 unshadowed_sum = unshadowed[i].rgb + u;
+  if (pc.last_batch == 0u) {
+    irradiance[i].rgb = shadowed;
+    unshadowed[i].rgb = unshadowed_sum;
+    return;
+  }
+  vec3 exact = vec3(0.0);
+  for (uint j = 0u; j < pc.num_emitters; ++j)
+    exact += emitters[j].radiance.rgb * projected_solid_angle(x, nx, emitters[j]);
+  vec3 r;
+  for (int c = 0; c < 3; ++c)
+    r[c] = unshadowed_sum[c] > 0.0 ? exact[c] * (shadowed[c] / unshadowed_sum[c]) : 0.0;
+  irradiance[i].rgb = r;
 }

@@ -35,9 +35,9 @@ struct RasterPush {
 static_assert(sizeof(RasterPush) == 64);
 
 struct ComputePush {
-  uint32_t first_sample, count, num_points, res;
+  uint32_t first_sample, count, num_points, res, num_emitters, last_batch;
 };
-static_assert(sizeof(ComputePush) == 16);
+static_assert(sizeof(ComputePush) == 24);
 
 // The five views of a sample: the face toward n, then the halves of the side faces
 // in front of the light's plane (up = n, so the front half is the top rows of the
@@ -107,9 +107,11 @@ DirectLight::DirectLight(vk::Context& ctx, const vk::SceneGeometry& geometry,
                                                   raster_layout_.get(), render_pass_.get());
   }
   constexpr VkDescriptorType kBuf = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  // Points, samples, frames, irradiance; the shadow maps; the triangles.
+  // Points, samples, frames, irradiance; the shadow maps; the triangles, the emitters
+  // and the unshadowed sums.
   accumulate_ = vk::ComputePipeline(
-      ctx, "direct_light.comp", {kBuf, kBuf, kBuf, kBuf, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, kBuf},
+      ctx, "direct_light.comp",
+      {kBuf, kBuf, kBuf, kBuf, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, kBuf, kBuf, kBuf},
       sizeof(ComputePush));
 }
 
@@ -136,6 +138,7 @@ void DirectLight::ensure_maps(uint32_t samples) {
 
 std::vector<float> DirectLight::irradiance(
     const std::vector<RgGatherPoint>& points, const std::vector<RgLightSample>& samples,
+    std::span<const DirectEmitter> emitters,
     const std::function<void(uint32_t, uint32_t)>& progress) {
   device_time_ = {};
   if (points.empty() || samples.empty()) return std::vector<float>(points.size() * 3, 0.0f);
@@ -154,19 +157,36 @@ std::vector<float> DirectLight::irradiance(
   vk::Buffer frame_buf(ctx_, frames.size() * sizeof(Frame), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                        true);
   frame_buf.upload(frames.data(), frame_buf.size());
+  if (emitters.size() > range / sizeof(DirectEmitter))
+    throw Error("direct light: " + std::to_string(emitters.size()) +
+                " emitters exceed one storage buffer");
+  const auto num_emitters = static_cast<uint32_t>(emitters.size());
+  // A binding needs a buffer even where the pass reads none of it.
+  vk::Buffer emitter_buf(ctx_, std::max<std::size_t>(emitters.size(), 1) * sizeof(DirectEmitter),
+                         VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+  if (!emitters.empty()) emitter_buf.upload(emitters.data(), emitters.size_bytes());
 
   vk::PointChunks chunks(ctx_, points, kGroupSize);
+  std::vector<vk::Buffer> unshadowed;  // per chunk, a zeroed vec4 per point
+  for (const vk::PointChunk& chunk : chunks.chunks()) {
+    unshadowed.emplace_back(ctx_, chunk.result.size(), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+    const std::vector<float> zeros(std::size_t{chunk.count} * 4, 0.0f);
+    unshadowed.back().upload(zeros.data(), unshadowed.back().size());
+  }
   vk::DescriptorPool pool(ctx_.device(),
                           {{&accumulate_.set_layout(), static_cast<uint32_t>(chunks.size())}});
   vk::DescriptorWrites writes;
-  for (vk::PointChunk& chunk : chunks.chunks()) {
+  for (std::size_t c = 0; c < chunks.size(); ++c) {
+    vk::PointChunk& chunk = chunks.chunks()[c];
     chunk.set = pool.allocate(accumulate_.set_layout());
     writes.buffer(chunk.set, 0, chunk.points.handle())
         .buffer(chunk.set, 1, sample_buf.handle())
         .buffer(chunk.set, 2, frame_buf.handle())
         .buffer(chunk.set, 3, chunk.result.handle())
         .storage_image(chunk.set, 4, maps_.array_view())
-        .buffer(chunk.set, 5, geometry_.triangles().handle());
+        .buffer(chunk.set, 5, geometry_.triangles().handle())
+        .buffer(chunk.set, 6, emitter_buf.handle())
+        .buffer(chunk.set, 7, unshadowed[c].handle());
   }
   writes.update(ctx_.device());
 
@@ -175,7 +195,9 @@ std::vector<float> DirectLight::irradiance(
   for (uint32_t first = 0; first < num_samples; first += batch_) {
     const uint32_t count = std::min(batch_, num_samples - first);
     ctx_.submit_and_wait(
-        [&](VkCommandBuffer cmd) { record_batch(cmd, samples, frames, first, count, chunks); },
+        [&](VkCommandBuffer cmd) {
+          record_batch(cmd, samples, frames, first, count, num_emitters, chunks);
+        },
         "shadow maps + direct light");
     device_time_.add(timer_.seconds());
     if (progress) progress(first + count, num_samples);
@@ -185,7 +207,7 @@ std::vector<float> DirectLight::irradiance(
 
 void DirectLight::record_batch(VkCommandBuffer cmd, const std::vector<RgLightSample>& samples,
                                const std::vector<Frame>& frames, uint32_t first, uint32_t count,
-                               const vk::PointChunks& chunks) {
+                               uint32_t num_emitters, const vk::PointChunks& chunks) {
   timer_.begin(cmd);
   // The previous batch's accumulation (an earlier submission) is complete and visible
   // before this one reads and adds to it.
@@ -226,7 +248,8 @@ void DirectLight::record_batch(VkCommandBuffer cmd, const std::vector<RgLightSam
   }
 
   chunks.dispatch(cmd, accumulate_, [&](const vk::PointChunk& chunk) {
-    return ComputePush{first, count, chunk.count, res};
+    const bool last = first + count == samples.size();
+    return ComputePush{first, count, chunk.count, res, num_emitters, last ? 1u : 0u};
   });
   timer_.end(cmd);
 }

@@ -1,11 +1,14 @@
 // The direct term by shadow maps: every point sample of the area lights renders the
 // distances of the scene around it into a cube map over the hemisphere it lights, and
 // a compute pass adds its power * cos * cos / d^2 to every gather point that map shows
-// visible. Many samples share one command buffer and one dispatch (a batch).
+// visible. Many samples share one command buffer and one dispatch (a batch). Given
+// the emissive triangles as well, the samples only estimate the shadowed share, of an
+// unshadowed irradiance computed exactly (direct_light.comp).
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <vector>
 
 #include "cl/shared_types.h"
@@ -18,6 +21,14 @@
 #include "vk/unique.h"
 
 namespace rg {
+
+// An emissive triangle as direct_light.comp reads it (its struct Emitter): emitting
+// from the side its winding's normal cross(v1 - v0, v2 - v0) faces. v0[3]: how far in
+// front of its plane the light samples on it sit (at least); the other w's unused.
+struct DirectEmitter {
+  float v0[4], v1[4], v2[4], radiance[4];
+};
+static_assert(sizeof(DirectEmitter) == 64);
 
 struct DirectLightSettings {
   // Texels along a cube face's edge; even (the side faces are stored as halves).
@@ -37,10 +48,13 @@ class DirectLight {
   // point, in the points' order. Each sample adds power * max(0, dot(n_l, w)) *
   // max(0, dot(n_x, -w)) / d^2 (cl/shared_types.h) where its shadow map shows x
   // visible; points behind the light's plane get nothing from it. Uses each point's
-  // pos and normal only. `progress`, if set, hears (samples done, total) after each
-  // batch.
+  // pos and normal only. With `emitters` (the triangles the samples were drawn on), a
+  // point gets instead their exact unshadowed irradiance times the samples' shadowed
+  // over unshadowed sums, per channel. `progress`, if set, hears (samples done, total)
+  // after each batch.
   std::vector<float> irradiance(const std::vector<RgGatherPoint>& points,
                                 const std::vector<RgLightSample>& samples,
+                                std::span<const DirectEmitter> emitters = {},
                                 const std::function<void(uint32_t, uint32_t)>& progress = nullptr);
 
   // Device time of the last irradiance() (timestamp queries, summed over its
@@ -55,7 +69,7 @@ class DirectLight {
   void ensure_maps(uint32_t samples);
   void record_batch(VkCommandBuffer cmd, const std::vector<RgLightSample>& samples,
                     const std::vector<Frame>& frames, uint32_t first, uint32_t count,
-                    const vk::PointChunks& chunks);
+                    uint32_t num_emitters, const vk::PointChunks& chunks);
 
   vk::Context& ctx_;
   const vk::SceneGeometry& geometry_;

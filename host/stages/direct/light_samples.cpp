@@ -21,6 +21,11 @@ glm::vec3 vec(const float* v) {
   return {v[0], v[1], v[2]};
 }
 
+// How far off its light a sample sits, for a point whose largest coordinate is `extent`.
+float sample_offset(float ray_epsilon, float extent) {
+  return ray_epsilon + 4e-6f * extent;
+}
+
 }  // namespace
 
 std::vector<RgLightSample> light_samples(const Scene& scene, const SceneArrays& a, unsigned count,
@@ -60,7 +65,7 @@ std::vector<RgLightSample> light_samples(const Scene& scene, const SceneArrays& 
     // own triangle's plane, and the shadow test would see the light occlude itself.
     const glm::vec3 on = b0 * v0 + b1 * v1 + (1.0f - b0 - b1) * v2;
     const float eps =
-        a.ray_epsilon + 4e-6f * std::max({std::fabs(on.x), std::fabs(on.y), std::fabs(on.z)});
+        sample_offset(a.ray_epsilon, std::max({std::fabs(on.x), std::fabs(on.y), std::fabs(on.z)}));
     const glm::vec3 y = on + n * eps;
     const RgMaterial& m = scene.materials[a.tri_material[l.triangle]];
     // Radiance over the sample's area pdf (p / area) and the sample count.
@@ -72,6 +77,30 @@ std::vector<RgLightSample> light_samples(const Scene& scene, const SceneArrays& 
       s.power[c] = static_cast<float>(m.emission[c] * scale);
     }
     out.push_back(s);
+  }
+  return out;
+}
+
+std::vector<DirectEmitter> direct_emitters(const Scene& scene, const SceneArrays& a,
+                                           std::size_t max_count) {
+  if (a.lights.size() > max_count) return {};
+  std::vector<DirectEmitter> out;
+  out.reserve(a.lights.size());
+  for (const RgLight& l : a.lights) {
+    const RgTriangle& t = a.tris[l.triangle];
+    const RgMaterial& m = scene.materials[a.tri_material[l.triangle]];
+    DirectEmitter e{};
+    float extent = 0.0f;
+    for (int c = 0; c < 3; ++c) {
+      e.v0[c] = t.v0[c];
+      e.v1[c] = t.v1[c];
+      e.v2[c] = t.v2[c];
+      e.radiance[c] = m.emission[c];
+      extent = std::max({extent, std::fabs(t.v0[c]), std::fabs(t.v1[c]), std::fabs(t.v2[c])});
+    }
+    // The largest offset light_samples gives a point on this triangle.
+    e.v0[3] = sample_offset(a.ray_epsilon, extent);
+    out.push_back(e);
   }
   return out;
 }

@@ -8,6 +8,7 @@
 #include "cl/shared_types.h"
 #include "host/opencl/cl_scene.h"
 #include "host/scene/scene.h"
+#include "host/stages/direct/direct_light.h"
 
 namespace rg {
 
@@ -15,5 +16,11 @@ namespace rg {
 // to an unbiased estimate of each light's power, whatever the count.
 std::vector<RgLightSample> light_samples(const Scene& scene, const SceneArrays& arrays,
                                          unsigned count, unsigned seed);
+
+// The emissive triangles the samples are drawn on, for the direct term's exact
+// unshadowed irradiance; empty where there are more than `max_count`, when the
+// per-point sum over them would cost more than the samples it makes exact.
+std::vector<DirectEmitter> direct_emitters(const Scene& scene, const SceneArrays& arrays,
+                                           std::size_t max_count);
 
 }  // namespace rg

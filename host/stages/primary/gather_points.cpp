@@ -9,13 +9,14 @@
 
 namespace rg {
 
-std::vector<float> pixel_jitter(unsigned spp, unsigned seed) {
+std::vector<float> pixel_jitter(unsigned spp, unsigned seed, bool centred) {
   // R2 (Roberts 2018): the plastic number's powers give the best-spread 2D Kronecker
   // sequence for any count.
   const double a1 = 0.7548776662466927, a2 = 0.5698402909980532;
   std::mt19937_64 rng(0x5851f42d4c957f2dull ^ seed);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  const double s1 = spp == 1 ? 0.5 : u01(rng), s2 = spp == 1 ? 0.5 : u01(rng);
+  centred = centred || spp == 1;
+  const double s1 = centred ? 0.5 : u01(rng), s2 = centred ? 0.5 : u01(rng);
   std::vector<float> j(2 * static_cast<std::size_t>(spp));
   for (unsigned i = 0; i < spp; ++i) {
     double x = s1 + a1 * i, y = s2 + a2 * i;
