@@ -78,7 +78,7 @@ const std::vector<Flag<PhotonStageSettings>>& photon_flags() {
                 CLI::Range(1u, unsigned(RG_KNN_MAX)), std::optional<unsigned>{}),
       number<S>("--irradiance-spacing",
                 "Spacing of the irradiance samples on the model, in scene units (default: from "
-                "the photon count, about 4 photons a sample)",
+                "the photon count, a quarter of an estimate's photons a sample: 25 at --k 100)",
                 RG_FIELD(S, lattice_spacing), CLI::PositiveNumber, std::optional{0.0f}),
   };
   return flags;

@@ -58,6 +58,7 @@ struct RenderResult {
   Aovs aovs;                              // albedo, normal, depth of the first hits
   double overlap_seconds = 0.0;           // wall time from the caustics' start to both finishing
   std::size_t global_photons = 0, caustic_photons = 0, irradiance_samples = 0;
+  float irradiance_spacing = 0.0f;  // the lattice's, as used (the option's 0: derived)
   std::uint32_t gather_layers = 0;
   std::uint64_t gather_peak_bytes = 0;
   std::vector<RgGatherPoint> points;  // the gather points, for tests

@@ -17,7 +17,9 @@ struct PhotonStageSettings {
   float max_radius_global = 0.0f;      // 0: 5% of the scene's diagonal
   float max_radius_caustic = 0.0f;     // 0: 2% of the scene's diagonal
   float lattice_spacing = 0.0f;        // 0: from the photon count ...
-  float photons_per_sample = 4.0f;     // ... so that each lattice sample has about this many
+  // ... so that each lattice sample has about this many photons; 0: a quarter of what
+  // one irradiance estimate takes (max(k_global, irradiance_count)), see precompute_lattice.
+  float photons_per_sample = 0.0f;
   // The most lattice samples the lattice's consumer can hold (the render: what one
   // storage buffer of the Vulkan device holds); 0: no limit but the 32-bit indices.
   std::uint64_t max_lattice_samples = 0;

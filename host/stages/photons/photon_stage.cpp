@@ -1,6 +1,8 @@
 // The photon stage's two halves and the caustic estimate.
 #include "host/stages/photons/photon_stage.h"
 
+#include <algorithm>
+
 #include <glm/glm.hpp>
 
 namespace rg {
@@ -25,7 +27,15 @@ void precompute_lattice(const ClContext& cl, const ClScene& cs, const Scene& sce
   const PhotonDensity global_map(cl, st.maps.global, &st.geometry);
   LatticeSettings ls;
   ls.spacing = s.lattice_spacing;
-  ls.photons_per_sample = s.photons_per_sample;
+  // An estimate spreads over the disc that holds its k photons: at a quarter of them a
+  // sample, a disc spans about four samples, so the lattice resolves what the estimate
+  // can and no finer. Finer adds samples, not detail: from 4 to 100 photons a sample the
+  // indirect relMSE stayed within 3% on every scene with a reference (k = 100), while the
+  // lattice's samples fell 25x.
+  ls.photons_per_sample =
+      s.photons_per_sample > 0.0f
+          ? s.photons_per_sample
+          : 0.25f * static_cast<float>(std::max(s.k_global, s.irradiance_count));
   ls.inset = kInsetRayEpsilons * cs.arrays.ray_epsilon;
   ls.max_samples = s.max_lattice_samples;
   st.lattice = precompute_irradiance(scene, global_map, st.maps.global.size(), st.global_density,
