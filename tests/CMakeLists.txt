@@ -21,6 +21,7 @@ set(RG_SLOW_TESTS Bvh.HundredThousandTriangleSoupMatchesBruteForce
     Render.SelectiveAaLowersTheErrorOnEdgePixels Render.PeelAndListsAgree
     FinalGather.PeelAndListsAgreeOnCornellScenes Render.IndirectConvergesWithDirectionsAndResolution
     Render.CornellBoxTermsMatchReference Render.CornersWhereFloorMeetsWallsMatchReference
+    Render.IrradianceCacheGathersAFewRecordsAndLosesNoAccuracy
     Render.BlockContactEdgesMatchReference Render.CornellBoxDirectMatchesReferenceAndFallsWithS
     Photons.FurnaceIrradianceWithinTwoPercentEverywhere HardScene.* Scenes/HardScene.*
     Bench.TraceIsValidAndCsvHasARowPerStage Bench.SweepErrorsMatchCompare

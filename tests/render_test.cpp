@@ -174,6 +174,32 @@ TEST(Render, CornellBoxTermsMatchReference) {
   expect_means_match("cornell-box", r, {{RG_TERM_INDIRECT, 0.012}});  // +0.3..+0.8%
 }
 
+// The irradiance cache (the default) against the full per-point gather on cornell-box
+// and on cornell-caustics (its AA samples behind glass and mirror): the full gather
+// runs for a small share of the gather points, and the indirect term is no further
+// from the reference than the full gather's. Measured at 256x256: records 13.6% of
+// the points (box) and 5.9% (caustics), indirect relMSE 2.3e-4 against 2.9e-4 (box)
+// and 1.8e-4 against 2.0e-4 (caustics): the interpolation also smooths the gather's
+// banding.
+TEST(Render, IrradianceCacheGathersAFewRecordsAndLosesNoAccuracy) {
+  for (const char* name : {"cornell-box", "cornell-caustics"}) {
+    Scene s = load_scene(test::source_path(std::string("scenes/") + name));
+    const Image ref = ref_term(name, "indirect");
+    RenderOptions o;
+    o.light_samples = 4;  // only the indirect term is read
+    const RenderResult cached = render_checked(s, o);
+    o.gather_cache.accuracy = 0.0f;
+    const RenderResult full = render_checked(s, o);
+    EXPECT_EQ(full.gather_records, full.gather_points);
+    const double ec = relmse(cached.terms[RG_TERM_INDIRECT], ref);
+    const double ef = relmse(full.terms[RG_TERM_INDIRECT], ref);
+    std::printf("%s: %zu records of %zu gather points; indirect relMSE cached %.3g, full %.3g\n",
+                name, cached.gather_records, cached.gather_points, ec, ef);
+    EXPECT_LT(cached.gather_records * 5, cached.gather_points) << name;
+    EXPECT_LT(ec, 1.05 * ef) << name;
+  }
+}
+
 // cornell-caustics at defaults: direct, emitted (the light seen in the mirror sphere and
 // on the glass one exactly per pixel, through the glass by deterministic specular
 // chains per pixel sample), caustic (bound 0.002: 4x the reference's own caustic

@@ -38,4 +38,14 @@ std::vector<float> PointChunks::read_rgb() const {
   return out;
 }
 
+std::vector<float> PointChunks::read_w() const {
+  std::vector<float> out(total_, 0.0f);
+  for (const PointChunk& chunk : chunks_) {
+    const std::vector<float> e = chunk.result.download<float>();
+    for (uint32_t i = 0; i < chunk.count; ++i)
+      out[std::size_t{chunk.first} + i] = e[std::size_t{i} * 4 + 3];
+  }
+  return out;
+}
+
 }  // namespace rg::vk

@@ -45,6 +45,8 @@ class PointChunks {
 
   // The first three floats of each point's result, in the caller's order.
   std::vector<float> read_rgb() const;
+  // The fourth float of each point's result, in the caller's order.
+  std::vector<float> read_w() const;
 
  private:
   std::size_t total_ = 0;

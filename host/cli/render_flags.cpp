@@ -115,6 +115,13 @@ const std::vector<Flag<RenderOptions>>& render_flags() {
                  [](const O& o, std::vector<std::string>& out) {
                    out.insert(out.end(), {"--gather", gather_method_name(o.gather_method)});
                  }});
+    f.push_back(number<O>("--gather-cache",
+                          "Irradiance cache accuracy a (Ward's): the full final gather runs "
+                          "only at records placed about a * R apart (R: the harmonic mean "
+                          "distance to what a point sees), the other points interpolate; 0: "
+                          "every point gathers in full",
+                          RG_FIELD(O, gather_cache.accuracy), CLI::Range(0.0f, kMaxCacheAccuracy),
+                          std::optional<float>{}));
     f.push_back(number<O>("--spp", "G-buffer samples (sub-pixel positions) per pixel",
                           RG_FIELD(O, spp), CLI::Range(1u, 1024u), always));
     f.push_back(number<O>("--aa-samples",

@@ -140,14 +140,19 @@ std::vector<float> gather_stage(vk::Context& vk, const vk::SceneGeometry& geomet
   FinalGather gather(vk, geometry, shading,
                      FinalGatherSettings{.res = o.gather_res, .method = o.gather_method});
   const std::vector<GatherDirection> dirs = gather_directions(o.directions, o.seed);
-  Progress bar("final gather", static_cast<double>(dirs.size()), o.progress);
-  std::vector<float> e =
-      gather.irradiance(points, dirs, [&](uint32_t done, uint32_t) { bar.update(done); });
+  Progress bar(
+      "final gather",
+      static_cast<double>(dirs.size() +
+                          (o.gather_cache.accuracy > 0.0f ? o.gather_cache.pilot_directions : 0)),
+      o.progress);
+  CachedIrradiance c = cached_irradiance(gather, points, dirs, o.gather_cache, o.seed,
+                                         [&](uint32_t done, uint32_t) { bar.update(done); });
   bar.finish();
   r.gather_layers = gather.last_layers();
   r.gather_peak_bytes = gather.last_peak_bytes();
-  device_seconds = gather.last_device_seconds();
-  return e;
+  r.gather_records = c.records;
+  device_seconds = c.device_seconds;
+  return std::move(c.irradiance);
 }
 
 // Adds weight * albedo / pi * E of every gather point to its pixel.
@@ -288,6 +293,9 @@ void write_render(const std::string& dir, const Scene& scene, const RenderResult
   j["irradiance_samples"] = r.irradiance_samples;
   j["irradiance_lattice_spacing"] = r.irradiance_spacing;
   j["final_gather"] = {{"method", gather_method_name(o.gather_method)},
+                       {"cache_accuracy", o.gather_cache.accuracy},
+                       {"cache_pilot_directions", o.gather_cache.pilot_directions},
+                       {"records", r.gather_records},
                        {"directions", o.directions},
                        {"resolution", o.gather_res},
                        {"layers", r.gather_layers},

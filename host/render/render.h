@@ -16,6 +16,7 @@
 #include "host/opencl/cl_context.h"
 #include "host/scene/scene.h"
 #include "host/stages/gather/final_gather.h"
+#include "host/stages/gather/irradiance_cache.h"
 #include "host/stages/photons/photon_settings.h"
 #include "host/stages/primary/aovs.h"
 #include "host/stages/primary/gather_points.h"
@@ -33,6 +34,7 @@ struct RenderOptions {
   unsigned directions = 256;    // final gather directions D
   unsigned gather_res = 256;    // final gather resolution R
   GatherMethod gather_method = GatherMethod::lists;
+  IrradianceCacheSettings gather_cache;  // accuracy 0: every gather point gathers in full
   GatherSettings gather;
   AaSettings aa;
   unsigned seed = 1;    // every stage's random streams
@@ -60,6 +62,7 @@ struct RenderResult {
   std::size_t global_photons = 0, caustic_photons = 0, irradiance_samples = 0;
   float irradiance_spacing = 0.0f;  // the lattice's, as used (the option's 0: derived)
   std::uint32_t gather_layers = 0;
+  std::size_t gather_records = 0;  // points the final gather ran for (all of them without cache)
   std::uint64_t gather_peak_bytes = 0;
   std::vector<RgGatherPoint> points;  // the gather points, for tests
   double seconds = 0.0;               // wall time of the whole render

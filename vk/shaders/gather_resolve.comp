@@ -16,7 +16,9 @@
 //     state for the direction;
 //   2 peel shade: add the radiance of the state's triangle, reset the state.
 // Both methods add a direction's contribution to irradiance[i] one direction after the
-// other, so their sums are rounded alike and the batching changes nothing.
+// other, so their sums are rounded alike and the batching changes nothing. Its w sums
+// 1 / lambda over the directions whose ray met a surface: the harmonic mean distance to
+// what x sees, which the irradiance cache spaces its records by (irradiance_cache.h).
 
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.glsl"
@@ -240,6 +242,7 @@ void main() {
   if (pc.mode == kModeLists) {
     if (counters[0] > pc.capacity) return;  // overflow: the host reruns this batch
     vec3 e = irradiance[i].rgb;
+    float inv = irradiance[i].w;
     uint longest = 0u;
     for (uint k = 0u; k < pc.count; ++k) {
       Frame f = frames[pc.first_dir + k];
@@ -254,9 +257,12 @@ void main() {
       for (int j = 1; j < 4; ++j) walk(t[j], k, p, w, fb, fb_t);
       float lambda;
       uint hit = pick(best, best_t, fb, fb_t, lambda);
-      if (hit != 0u) e += (pc.weight * c) * radiance(hit - 1u, p, w, lambda);
+      if (hit != 0u) {
+        e += (pc.weight * c) * radiance(hit - 1u, p, w, lambda);
+        inv += 1.0 / lambda;
+      }
     }
-    irradiance[i].rgb = e;
+    irradiance[i] = vec4(e, inv);
     if (longest > counters[1]) atomicMax(counters[1], longest);
     return;
   }
@@ -280,6 +286,6 @@ void main() {
     state[i] = uvec4(kInfBits, 0u, kInfBits, 0u);
     float lambda;
     uint hit = pick(uintBitsToFloat(s.x), s.y, uintBitsToFloat(s.z), s.w, lambda);
-    irradiance[i].rgb += (pc.weight * c) * radiance(hit - 1u, p, w, lambda);
+    irradiance[i] += vec4((pc.weight * c) * radiance(hit - 1u, p, w, lambda), 1.0 / lambda);
   }
 }

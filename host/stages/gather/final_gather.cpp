@@ -237,13 +237,15 @@ void FinalGather::make_pipelines() {
   }
 }
 
-std::vector<float> FinalGather::irradiance(
-    const std::vector<RgGatherPoint>& points, const std::vector<GatherDirection>& directions,
-    const std::function<void(uint32_t, uint32_t)>& progress) {
+std::vector<float> FinalGather::irradiance(const std::vector<RgGatherPoint>& points,
+                                           const std::vector<GatherDirection>& directions,
+                                           const std::function<void(uint32_t, uint32_t)>& progress,
+                                           std::vector<float>* inverse_distances) {
   device_time_ = {};
   peak_bytes_ = 0;
   layers_ = 0;
   overflows_ = 0;
+  if (inverse_distances) inverse_distances->assign(points.size(), 0.0f);
   if (points.empty() || directions.empty()) return std::vector<float>(points.size() * 3, 0.0f);
   const VkDevice device = ctx_.device();
   const VkDeviceSize range = ctx_.properties().limits.maxStorageBufferRange;
@@ -342,6 +344,7 @@ std::vector<float> FinalGather::irradiance(
     run_lists(call, num_dirs, progress);
   else
     run_peel(call, num_dirs, progress);
+  if (inverse_distances) *inverse_distances = call.chunks->read_w();
   return call.chunks->read_rgb();
 }
 

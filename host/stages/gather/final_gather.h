@@ -70,10 +70,13 @@ class FinalGather {
   // triangles rasterized into x's texel; where none lies beyond x (within a texel of a
   // concave edge), of those in the three texels next to it (gather_resolve.comp).
   // Uses each point's pos and normal only. `progress`, if set, hears (directions
-  // done, total) after each batch.
+  // done, total) after each batch. `inverse_distances`, if set, receives per point the
+  // sum of 1 / lambda over the directions whose ray met a surface (lambda: the distance
+  // from x' to it), for the irradiance cache's spacing (irradiance_cache.h).
   std::vector<float> irradiance(const std::vector<RgGatherPoint>& points,
                                 const std::vector<GatherDirection>& directions,
-                                const std::function<void(uint32_t, uint32_t)>& progress = nullptr);
+                                const std::function<void(uint32_t, uint32_t)>& progress = nullptr,
+                                std::vector<float>* inverse_distances = nullptr);
 
   // Of the last irradiance(): device time (timestamps, summed over its submissions; -1
   // where the queue has none); the memory the lists (head images + nodes used) or the

@@ -1,0 +1,238 @@
+// Record placement and interpolation on the host, over a hash grid of the records, and
+// the pilot / records / interpolate sequence of the cached final gather.
+#include "host/stages/gather/irradiance_cache.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <unordered_map>
+
+#include "host/base/error.h"
+
+namespace rg {
+namespace {
+
+struct Vec {
+  double x, y, z;
+};
+Vec pos(const RgGatherPoint& p) {
+  return {p.pos[0], p.pos[1], p.pos[2]};
+}
+Vec unit_normal(const RgGatherPoint& p) {
+  const double x = p.normal[0], y = p.normal[1], z = p.normal[2];
+  const double l = std::sqrt(x * x + y * y + z * z);
+  return l > 0.0 ? Vec{x / l, y / l, z / l} : Vec{0.0, 0.0, 0.0};
+}
+double dot(Vec a, Vec b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+Vec sub(Vec a, Vec b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+
+// Ward's error of record r at point x, or a negative value where r may not serve x:
+// beyond its reach, facing away, or in front of x (its position above x's surface by
+// more than a rounding of R).
+double ward_error(Vec x, Vec nx, Vec xr, Vec nr, double radius, double accuracy) {
+  const Vec d = sub(x, xr);
+  const double dist = std::sqrt(dot(d, d));
+  const double c = dot(nx, nr);
+  if (!(c > 0.0)) return -1.0;
+  const double eps = dist / radius + std::sqrt(std::max(0.0, 1.0 - c));
+  if (!(eps < accuracy)) return -1.0;
+  // In front: the record lies on x's outer side, where an occluder between them would
+  // have to be; x's own surface bends away from it (Ward 1988).
+  const Vec n_mean{0.5 * (nx.x + nr.x), 0.5 * (nx.y + nr.y), 0.5 * (nx.z + nr.z)};
+  if (dot(d, n_mean) < -1e-4 * radius) return -1.0;
+  return eps;
+}
+
+// Records by cell of a uniform grid whose cells are at least the longest reach wide,
+// so a point's records are in the 27 cells around its own.
+class RecordGrid {
+ public:
+  explicit RecordGrid(double cell) : inv_(1.0 / cell) {}
+  void add(Vec p, uint32_t record) { cells_[key(cell_of(p))].push_back(record); }
+  template <typename F>
+  void for_near(Vec p, F&& f) const {
+    const auto c = cell_of(p);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
+          if (it == cells_.end()) continue;
+          for (const uint32_t r : it->second) f(r);
+        }
+  }
+
+ private:
+  std::array<int64_t, 3> cell_of(Vec p) const {
+    return {static_cast<int64_t>(std::floor(p.x * inv_)),
+            static_cast<int64_t>(std::floor(p.y * inv_)),
+            static_cast<int64_t>(std::floor(p.z * inv_))};
+  }
+  static uint64_t key(std::array<int64_t, 3> c) {
+    // 21 bits an axis: cells of a reach-wide grid over a scene far from 2^20 cells.
+    const auto b = [](int64_t v) { return static_cast<uint64_t>(v) & 0x1fffffu; };
+    return b(c[0]) | b(c[1]) << 21 | b(c[2]) << 42;
+  }
+  double inv_;
+  std::unordered_map<uint64_t, std::vector<uint32_t>> cells_;
+};
+
+double longest_reach(const std::vector<float>& radii, double accuracy) {
+  double r = 0.0;
+  for (const float v : radii) r = std::max(r, static_cast<double>(v));
+  return std::max(accuracy * r, 1e-30);
+}
+
+void check_sizes(const std::vector<RgGatherPoint>& points, const std::vector<float>& radii,
+                 float accuracy) {
+  if (radii.size() != points.size())
+    throw Error("internal error: irradiance cache radii are not one per point");
+  if (!(accuracy > 0.0f) || !(accuracy <= kMaxCacheAccuracy))
+    throw Error("irradiance cache accuracy must be in (0, " + std::to_string(kMaxCacheAccuracy) +
+                "] (0 turns the cache off)");
+  for (const float r : radii)
+    if (!(r > 0.0f) || !std::isfinite(r))
+      throw Error("internal error: irradiance cache radius not positive and finite");
+}
+
+}  // namespace
+
+std::vector<float> harmonic_radii(const std::vector<RgGatherPoint>& points,
+                                  const std::vector<GatherDirection>& pilot,
+                                  const std::vector<float>& inverse_distances, float max_radius) {
+  if (inverse_distances.size() != points.size())
+    throw Error("internal error: pilot distances are not one per point");
+  std::vector<Vec> dirs;
+  dirs.reserve(pilot.size());
+  for (const GatherDirection& g : pilot) {
+    const double l = std::sqrt(g.dir[0] * g.dir[0] + g.dir[1] * g.dir[1] + g.dir[2] * g.dir[2]);
+    dirs.push_back({g.dir[0] / l, g.dir[1] / l, g.dir[2] / l});
+  }
+  std::vector<float> r(points.size(), max_radius);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec n = unit_normal(points[i]);
+    std::size_t above = 0;
+    for (const Vec& w : dirs) above += dot(n, w) > 0.0 ? 1 : 0;
+    const double inv = inverse_distances[i];
+    if (inv > 0.0 && above > 0)
+      r[i] = static_cast<float>(std::min<double>(max_radius, static_cast<double>(above) / inv));
+    // Rounding can leave a radius of 0 only for a point on the surface it sees.
+    r[i] = std::max(r[i], std::numeric_limits<float>::min());
+  }
+  return r;
+}
+
+std::vector<uint32_t> place_records(const std::vector<RgGatherPoint>& points,
+                                    const std::vector<float>& radii, float accuracy) {
+  check_sizes(points, radii, accuracy);
+  RecordGrid grid(longest_reach(radii, accuracy));
+  std::vector<uint32_t> records;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec x = pos(points[i]), n = unit_normal(points[i]);
+    bool served = false;
+    grid.for_near(x, [&](uint32_t r) {
+      if (served) return;
+      const RgGatherPoint& q = points[records[r]];
+      served = ward_error(x, n, pos(q), unit_normal(q), std::min(radii[records[r]], radii[i]),
+                          accuracy) >= 0.0;
+    });
+    if (served) continue;
+    grid.add(x, static_cast<uint32_t>(records.size()));
+    records.push_back(static_cast<uint32_t>(i));
+  }
+  return records;
+}
+
+std::vector<float> interpolate_records(const std::vector<RgGatherPoint>& points,
+                                       const std::vector<float>& radii,
+                                       const std::vector<uint32_t>& records,
+                                       const std::vector<float>& record_irradiance,
+                                       float accuracy) {
+  check_sizes(points, radii, accuracy);
+  if (record_irradiance.size() != 3 * records.size())
+    throw Error("internal error: irradiance cache values are not three per record");
+  RecordGrid grid(longest_reach(radii, accuracy));
+  std::vector<float> out(3 * points.size(), 0.0f);
+  std::vector<int64_t> own(points.size(), -1);
+  for (std::size_t r = 0; r < records.size(); ++r) {
+    if (records[r] >= points.size()) throw Error("internal error: record index out of range");
+    grid.add(pos(points[records[r]]), static_cast<uint32_t>(r));
+    own[records[r]] = static_cast<int64_t>(r);
+  }
+  const double inv_a = 1.0 / accuracy;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (own[i] >= 0) {
+      for (int c = 0; c < 3; ++c) out[3 * i + c] = record_irradiance[3 * own[i] + c];
+      continue;
+    }
+    const Vec x = pos(points[i]), n = unit_normal(points[i]);
+    double sum[3] = {0.0, 0.0, 0.0}, wsum = 0.0;
+    std::size_t served = 0;
+    grid.for_near(x, [&](uint32_t r) {
+      const RgGatherPoint& q = points[records[r]];
+      const double eps =
+          ward_error(x, n, pos(q), unit_normal(q), std::min(radii[records[r]], radii[i]), accuracy);
+      if (eps < 0.0) return;
+      ++served;
+      // At eps -> 0 the record is at x: it alone decides.
+      const double w = 1.0 / std::max(eps, 1e-9) - inv_a;
+      for (int c = 0; c < 3; ++c) sum[c] += w * record_irradiance[3 * r + c];
+      wsum += w;
+    });
+    if (served == 0)
+      throw Error("internal error: irradiance cache point " + std::to_string(i) +
+                  " has no record serving it");
+    // Records at the very edge of their reach have weight 0; served points always have
+    // one with eps < a, so wsum > 0 unless every eps rounds to a.
+    if (wsum > 0.0)
+      for (int c = 0; c < 3; ++c) out[3 * i + c] = static_cast<float>(sum[c] / wsum);
+  }
+  return out;
+}
+
+CachedIrradiance cached_irradiance(FinalGather& gather, const std::vector<RgGatherPoint>& points,
+                                   const std::vector<GatherDirection>& directions,
+                                   const IrradianceCacheSettings& settings, unsigned seed,
+                                   const std::function<void(uint32_t, uint32_t)>& progress) {
+  CachedIrradiance c;
+  const auto total = static_cast<uint32_t>(directions.size() + settings.pilot_directions);
+  if (!(settings.accuracy > 0.0f) || points.empty()) {
+    c.irradiance = gather.irradiance(points, directions, progress);
+    c.records = points.size();
+    c.device_seconds = gather.last_device_seconds();
+    return c;
+  }
+  // The pilot's directions are its own set, rotated by another seed than the gather's.
+  const std::vector<GatherDirection> pilot =
+      gather_directions(std::max(settings.pilot_directions, 1u), seed ^ 0x9e3779b9u);
+  std::vector<float> inverse;
+  gather.irradiance(
+      points, pilot,
+      [&](uint32_t done, uint32_t) {
+        if (progress) progress(done, total);
+      },
+      &inverse);
+  c.device_seconds = std::max(0.0, gather.last_device_seconds());
+  const std::vector<float> radii =
+      harmonic_radii(points, pilot, inverse, settings.max_radius_fraction * gather.radius());
+  const std::vector<uint32_t> records = place_records(points, radii, settings.accuracy);
+  std::vector<RgGatherPoint> record_points;
+  record_points.reserve(records.size());
+  for (const uint32_t r : records) record_points.push_back(points[r]);
+  const auto pilot_count = static_cast<uint32_t>(pilot.size());
+  const std::vector<float> e =
+      gather.irradiance(record_points, directions, [&](uint32_t done, uint32_t) {
+        if (progress) progress(pilot_count + done, total);
+      });
+  c.device_seconds += std::max(0.0, gather.last_device_seconds());
+  c.irradiance = interpolate_records(points, radii, records, e, settings.accuracy);
+  c.records = records.size();
+  return c;
+}
+
+}  // namespace rg
