@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "host/stages/gather/gather_directions.h"
 #include "host/stages/gather/irradiance_cache.h"
 
 namespace rg {
@@ -71,40 +72,57 @@ TEST(IrradianceCache, EveryPointIsServedAndALinearFieldIsOffByAtMostItsSlopeTime
   EXPECT_GT(worst, 0.0f) << "interpolation changed nothing: the check cannot fail";
 }
 
+// A wall of thickness 1e-3 at x in [0, 1e-3] standing on a floor (z = 0), infinitely
+// tall and long: floor points on either side and points on both faces, light on one
+// side only. Each point's R is what the real pilot measures: the sums of 1 / lambda
+// are exact for the pilot's rotated directions, so its noise (R up to about 5.7 times
+// the distance to the wall) is in. For every accuracy the flag takes and 64 pilot
+// rotations, the dark side stays exactly 0 (at a = 0.6 light crosses: checked).
 TEST(IrradianceCache, NoRecordServesAcrossAThinWallOrFromItsOtherFace) {
-  // A wall of thickness 1e-3 at x in [0, 1e-3] on a floor: floor points on either side,
-  // with the radius a harmonic mean gives them next to a tall wall (at most 4 times the
-  // distance to it), and points on both faces of the wall. Light on one side only.
-  // Every accuracy the flag takes must keep the dark side exactly 0.
+  const float t = 1e-3f;
   std::vector<RgGatherPoint> pts;
-  std::vector<float> radii;
   std::vector<float> lit;
   for (int i = 0; i < 400; ++i) {
-    const float y = static_cast<float>(i % 20) / 20.0f,
-                d = 1e-4f + static_cast<float>(i / 20) * 0.02f;
+    const float y = static_cast<float>(i % 20) / 20.0f;
+    const float d = 1e-4f + static_cast<float>(i / 20) * 0.02f;
     pts.push_back(point(-d, y, 0.0f, 0, 0, 1));  // floor, lit side
-    radii.push_back(4.0f * d);
     lit.push_back(1.0f);
-    pts.push_back(point(1e-3f + d, y, 0.0f, 0, 0, 1));  // floor, dark side
-    radii.push_back(4.0f * d);
+    pts.push_back(point(t + d, y, 0.0f, 0, 0, 1));  // floor, dark side
     lit.push_back(0.0f);
     pts.push_back(point(0.0f, y, d, -1, 0, 0));  // wall, lit face
-    radii.push_back(4.0f * d);
     lit.push_back(1.0f);
-    pts.push_back(point(1e-3f, y, d, 1, 0, 0));  // wall, dark face
-    radii.push_back(4.0f * d);
+    pts.push_back(point(t, y, d, 1, 0, 0));  // wall, dark face
     lit.push_back(0.0f);
   }
-  // At a = 0.6 light crosses (checked): a reach of 2.4 times the distance to the wall.
-  for (const float accuracy : {0.1f, 0.2f, 0.3f, kMaxCacheAccuracy}) {
-    const std::vector<uint32_t> rec = place_records(pts, radii, accuracy);
-    std::vector<float> e;
-    for (uint32_t r : rec) e.insert(e.end(), 3, lit[r]);
-    const std::vector<float> out = interpolate_records(pts, radii, rec, e, accuracy);
-    for (std::size_t i = 0; i < pts.size(); ++i)
-      if (lit[i] == 0.0f) {
-        ASSERT_EQ(out[3 * i], 0.0f) << "light crossed the wall at point " << i;
+  for (unsigned seed = 1; seed <= 64; ++seed) {
+    const std::vector<GatherDirection> pilot = gather_directions(32, seed);
+    std::vector<float> inv(pts.size(), 0.0f);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const RgGatherPoint& p = pts[i];
+      for (const GatherDirection& g : pilot) {
+        const float wx = g.dir[0], wz = g.dir[2];
+        const float c = p.normal[0] * wx + p.normal[2] * wz;
+        if (!(c > 0.0f)) continue;
+        const bool floor = p.normal[2] > 0.0f;
+        // A floor point meets its side's wall face; a wall point the floor.
+        const float dist = floor ? (p.pos[0] < 0.0f ? -p.pos[0] : p.pos[0] - t) : p.pos[2];
+        const float towards = floor ? (p.pos[0] < 0.0f ? wx : -wx) : -wz;
+        if (towards > 0.0f) inv[i] += towards / dist;
       }
+    }
+    const std::vector<float> radii = harmonic_radii(pts, pilot, inv, 10.0f);
+    for (const float accuracy : {0.1f, 0.2f, kMaxCacheAccuracy}) {
+      const std::vector<uint32_t> rec = place_records(pts, radii, accuracy);
+      std::vector<float> e;
+      for (uint32_t r : rec) e.insert(e.end(), 3, lit[r]);
+      const std::vector<float> out = interpolate_records(pts, radii, rec, e, accuracy);
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        if (lit[i] == 0.0f) {
+          ASSERT_EQ(out[3 * i], 0.0f) << "light crossed the wall at point " << i
+                                      << ", a = " << accuracy << ", seed " << seed;
+        }
+      }
+    }
   }
 }
 

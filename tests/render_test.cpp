@@ -190,7 +190,6 @@ TEST(Render, IrradianceCacheGathersAFewRecordsAndLosesNoAccuracy) {
     const RenderResult cached = render_checked(s, o);
     o.gather_cache.accuracy = 0.0f;
     const RenderResult full = render_checked(s, o);
-    EXPECT_EQ(full.gather_records, full.gather_points);
     const double ec = relmse(cached.terms[RG_TERM_INDIRECT], ref);
     const double ef = relmse(full.terms[RG_TERM_INDIRECT], ref);
     std::printf("%s: %zu records of %zu gather points; indirect relMSE cached %.3g, full %.3g\n",
@@ -477,6 +476,7 @@ TEST(Render, PeelAndListsAgree) {
     RenderOptions o = few_photons();
     o.light_samples = 4;
     o.directions = 64;
+    o.gather_cache.accuracy = 0.0f;  // the gathers themselves, point by point
     o.gather_method = GatherMethod::lists;
     const Image a = render_checked(s, o).terms[RG_TERM_INDIRECT];
     o.gather_method = GatherMethod::peel;

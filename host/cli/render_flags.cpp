@@ -115,12 +115,23 @@ const std::vector<Flag<RenderOptions>>& render_flags() {
                  [](const O& o, std::vector<std::string>& out) {
                    out.insert(out.end(), {"--gather", gather_method_name(o.gather_method)});
                  }});
+    // 0 or [kMinCacheAccuracy, kMaxCacheAccuracy], checked by the cache's own rule.
+    const CLI::Validator cache_accuracy(
+        [](std::string& text) -> std::string {
+          try {
+            check_cache_accuracy(std::stof(text));
+          } catch (const std::exception& e) {
+            return e.what();
+          }
+          return {};
+        },
+        "0 or in [" + text_of(kMinCacheAccuracy) + ", " + text_of(kMaxCacheAccuracy) + "]");
     f.push_back(number<O>("--gather-cache",
                           "Irradiance cache accuracy a (Ward's): the full final gather runs "
                           "only at records placed about a * R apart (R: the harmonic mean "
                           "distance to what a point sees), the other points interpolate; 0: "
                           "every point gathers in full",
-                          RG_FIELD(O, gather_cache.accuracy), CLI::Range(0.0f, kMaxCacheAccuracy),
+                          RG_FIELD(O, gather_cache.accuracy), cache_accuracy,
                           std::optional<float>{}));
     f.push_back(number<O>("--spp", "G-buffer samples (sub-pixel positions) per pixel",
                           RG_FIELD(O, spp), CLI::Range(1u, 1024u), always));

@@ -140,16 +140,14 @@ std::vector<float> gather_stage(vk::Context& vk, const vk::SceneGeometry& geomet
   FinalGather gather(vk, geometry, shading,
                      FinalGatherSettings{.res = o.gather_res, .method = o.gather_method});
   const std::vector<GatherDirection> dirs = gather_directions(o.directions, o.seed);
-  Progress bar(
-      "final gather",
-      static_cast<double>(dirs.size() +
-                          (o.gather_cache.accuracy > 0.0f ? o.gather_cache.pilot_directions : 0)),
-      o.progress);
+  const unsigned pilot =
+      o.gather_cache.accuracy > 0.0f ? std::max(o.gather_cache.pilot_directions, 1u) : 0u;
+  Progress bar("final gather", static_cast<double>(dirs.size() + pilot), o.progress);
   CachedIrradiance c = cached_irradiance(gather, points, dirs, o.gather_cache, o.seed,
                                          [&](uint32_t done, uint32_t) { bar.update(done); });
   bar.finish();
-  r.gather_layers = gather.last_layers();
-  r.gather_peak_bytes = gather.last_peak_bytes();
+  r.gather_layers = c.layers;
+  r.gather_peak_bytes = c.peak_bytes;
   r.gather_records = c.records;
   device_seconds = c.device_seconds;
   return std::move(c.irradiance);
@@ -174,6 +172,7 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   const int h = o.height ? o.height : scene.settings.height;
   if (w < 1 || h < 1) throw Error("image size must be at least 1x1");
   if (o.spp < 1) throw Error("--spp must be at least 1");
+  check_cache_accuracy(o.gather_cache.accuracy);
   RenderResult r;
   for (Image& t : r.terms) t = Image(w, h);
   StageClock clock(r.stages, o.progress);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <unordered_map>
@@ -92,15 +93,26 @@ void check_sizes(const std::vector<RgGatherPoint>& points, const std::vector<flo
                  float accuracy) {
   if (radii.size() != points.size())
     throw Error("internal error: irradiance cache radii are not one per point");
-  if (!(accuracy > 0.0f) || !(accuracy <= kMaxCacheAccuracy))
-    throw Error("irradiance cache accuracy must be in (0, " + std::to_string(kMaxCacheAccuracy) +
-                "] (0 turns the cache off)");
+  if (!(accuracy > 0.0f))
+    throw Error("internal error: irradiance cache accuracy 0 asks for no cache");
+  check_cache_accuracy(accuracy);
   for (const float r : radii)
     if (!(r > 0.0f) || !std::isfinite(r))
       throw Error("internal error: irradiance cache radius not positive and finite");
 }
 
 }  // namespace
+
+void check_cache_accuracy(float accuracy) {
+  if (accuracy == 0.0f) return;
+  if (!(accuracy >= kMinCacheAccuracy && accuracy <= kMaxCacheAccuracy)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "irradiance cache accuracy %g: must be 0 (off) or in [%g, %g]",
+                  static_cast<double>(accuracy), static_cast<double>(kMinCacheAccuracy),
+                  static_cast<double>(kMaxCacheAccuracy));
+    throw Error(buf);
+  }
+}
 
 std::vector<float> harmonic_radii(const std::vector<RgGatherPoint>& points,
                                   const std::vector<GatherDirection>& pilot,
@@ -171,26 +183,30 @@ std::vector<float> interpolate_records(const std::vector<RgGatherPoint>& points,
       continue;
     }
     const Vec x = pos(points[i]), n = unit_normal(points[i]);
-    double sum[3] = {0.0, 0.0, 0.0}, wsum = 0.0;
-    std::size_t served = 0;
+    double sum[3] = {0.0, 0.0, 0.0}, wsum = 0.0, best_eps = 1e300;
+    int64_t best = -1;
     grid.for_near(x, [&](uint32_t r) {
       const RgGatherPoint& q = points[records[r]];
       const double eps =
           ward_error(x, n, pos(q), unit_normal(q), std::min(radii[records[r]], radii[i]), accuracy);
       if (eps < 0.0) return;
-      ++served;
+      if (eps < best_eps) {
+        best_eps = eps;
+        best = r;
+      }
       // At eps -> 0 the record is at x: it alone decides.
       const double w = 1.0 / std::max(eps, 1e-9) - inv_a;
       for (int c = 0; c < 3; ++c) sum[c] += w * record_irradiance[3 * r + c];
       wsum += w;
     });
-    if (served == 0)
+    if (best < 0)
       throw Error("internal error: irradiance cache point " + std::to_string(i) +
                   " has no record serving it");
-    // Records at the very edge of their reach have weight 0; served points always have
-    // one with eps < a, so wsum > 0 unless every eps rounds to a.
-    if (wsum > 0.0)
-      for (int c = 0; c < 3; ++c) out[3 * i + c] = static_cast<float>(sum[c] / wsum);
+    // Every eps of a served point is below a, so wsum > 0 unless all of them round to
+    // a: then the nearest record's value, never a silent 0.
+    for (int c = 0; c < 3; ++c)
+      out[3 * i + c] = wsum > 0.0 ? static_cast<float>(sum[c] / wsum)
+                                  : record_irradiance[3 * static_cast<std::size_t>(best) + c];
   }
   return out;
 }
@@ -199,17 +215,21 @@ CachedIrradiance cached_irradiance(FinalGather& gather, const std::vector<RgGath
                                    const std::vector<GatherDirection>& directions,
                                    const IrradianceCacheSettings& settings, unsigned seed,
                                    const std::function<void(uint32_t, uint32_t)>& progress) {
+  check_cache_accuracy(settings.accuracy);
   CachedIrradiance c;
-  const auto total = static_cast<uint32_t>(directions.size() + settings.pilot_directions);
   if (!(settings.accuracy > 0.0f) || points.empty()) {
     c.irradiance = gather.irradiance(points, directions, progress);
     c.records = points.size();
     c.device_seconds = gather.last_device_seconds();
+    c.layers = gather.last_layers();
+    c.peak_bytes = gather.last_peak_bytes();
     return c;
   }
   // The pilot's directions are its own set, rotated by another seed than the gather's.
   const std::vector<GatherDirection> pilot =
       gather_directions(std::max(settings.pilot_directions, 1u), seed ^ 0x9e3779b9u);
+  const auto pilot_count = static_cast<uint32_t>(pilot.size());
+  const auto total = static_cast<uint32_t>(directions.size()) + pilot_count;
   std::vector<float> inverse;
   gather.irradiance(
       points, pilot,
@@ -217,19 +237,24 @@ CachedIrradiance cached_irradiance(FinalGather& gather, const std::vector<RgGath
         if (progress) progress(done, total);
       },
       &inverse);
-  c.device_seconds = std::max(0.0, gather.last_device_seconds());
+  const double pilot_seconds = gather.last_device_seconds();
+  c.layers = gather.last_layers();
+  c.peak_bytes = gather.last_peak_bytes();
   const std::vector<float> radii =
       harmonic_radii(points, pilot, inverse, settings.max_radius_fraction * gather.radius());
   const std::vector<uint32_t> records = place_records(points, radii, settings.accuracy);
   std::vector<RgGatherPoint> record_points;
   record_points.reserve(records.size());
   for (const uint32_t r : records) record_points.push_back(points[r]);
-  const auto pilot_count = static_cast<uint32_t>(pilot.size());
   const std::vector<float> e =
       gather.irradiance(record_points, directions, [&](uint32_t done, uint32_t) {
         if (progress) progress(pilot_count + done, total);
       });
-  c.device_seconds += std::max(0.0, gather.last_device_seconds());
+  const double record_seconds = gather.last_device_seconds();
+  c.device_seconds =
+      pilot_seconds < 0.0 || record_seconds < 0.0 ? -1.0 : pilot_seconds + record_seconds;
+  c.layers = std::max(c.layers, gather.last_layers());
+  c.peak_bytes = std::max(c.peak_bytes, gather.last_peak_bytes());
   c.irradiance = interpolate_records(points, radii, records, e, settings.accuracy);
   c.records = records.size();
   return c;

@@ -11,9 +11,10 @@
 // from an edge, whose R is large, from reaching a point at the edge (with R_i alone the
 // indirect relMSE of the hard scenes at 64x64 rose by up to 60%; with the min it is no
 // worse than the full gather's on any scene with a reference). A tall wall bounds the R
-// of a point beside it by 4 times the distance to it, so for a < 0.5 no record serves
-// a point across a thin wall. Records are placed greedily in the points' order: a point
-// that no record serves becomes one, so every point is served, by construction.
+// of a point beside it by 4 times the distance d to it on average, and by about 5.7 d
+// as the pilot's 32 rotated directions estimate it, so for a below about 0.35 no record
+// serves a point across a thin wall. Records are placed greedily in the points' order:
+// a point that no record serves becomes one, so every point is served, by construction.
 #pragma once
 
 #include <cstddef>
@@ -27,11 +28,13 @@
 
 namespace rg {
 
-// Below the 0.5 at which a record could serve a point across a thin wall.
-constexpr float kMaxCacheAccuracy = 0.45f;
+// Below the about 0.35 at which a record could serve a point across a thin wall; above
+// the accuracies whose reach would be a rounding of the scene.
+constexpr float kMaxCacheAccuracy = 0.3f;
+constexpr float kMinCacheAccuracy = 0.01f;
 
 struct IrradianceCacheSettings {
-  float accuracy = 0.2f;              // Ward's a (at most kMaxCacheAccuracy); 0: no cache
+  float accuracy = 0.2f;  // Ward's a, in [kMinCacheAccuracy, kMaxCacheAccuracy]; 0: no cache
   uint32_t pilot_directions = 32;     // of the pilot gather that measures R
   float max_radius_fraction = 0.25f;  // R at most this share of the scene's bounding radius
 };
@@ -59,8 +62,13 @@ std::vector<float> interpolate_records(const std::vector<RgGatherPoint>& points,
 struct CachedIrradiance {
   std::vector<float> irradiance;  // RGB per point
   std::size_t records = 0;
-  double device_seconds = 0.0;  // pilot and records' gathers
+  double device_seconds = 0.0;  // pilot and records' gathers (-1: the queue has no timestamps)
+  uint32_t layers = 0;          // FinalGather::last_layers(), the larger of the two gathers'
+  uint64_t peak_bytes = 0;      // FinalGather::last_peak_bytes(), likewise
 };
+
+// Throws unless `accuracy` is 0 (no cache) or within [kMinCacheAccuracy, kMaxCacheAccuracy].
+void check_cache_accuracy(float accuracy);
 
 // The final gather through the cache: the pilot over all points, the full gather over
 // the records, the interpolation. With accuracy 0 the full gather over every point.
