@@ -88,13 +88,15 @@ foreach(src IN LISTS RG_SHADERS)
   list(APPEND RG_SPIRV ${spv})
 endforeach()
 
-# --- Embedded files: OpenCL C sources, SPIR-V and the default scene. ---------------
+# --- Embedded files: kernels, SPIR-V, the default scene, the Cycles script. ------------
 file(GLOB RG_CL_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cl/*.cl ${CMAKE_SOURCE_DIR}/cl/*.h)
 set(RG_DEFAULT_SCENE ${CMAKE_SOURCE_DIR}/scenes/cornell-box/scene.json
     ${CMAKE_SOURCE_DIR}/scenes/cornell-box/cornell-box.obj
     ${CMAKE_SOURCE_DIR}/scenes/cornell-box/cornell-box.mtl)
 set(RG_EMBED_CPP ${CMAKE_BINARY_DIR}/embedded_files.cpp)
-set(RG_EMBED_LIST ${RG_CL_FILES} ${RG_DEFAULT_SCENE} ${RG_SPIRV})
+# The Cycles peer's Blender script, written out next to each job it runs.
+set(RG_EMBED_LIST ${RG_CL_FILES} ${RG_DEFAULT_SCENE} ${RG_SPIRV}
+    ${CMAKE_SOURCE_DIR}/bench/harness/cycles_render.py)
 add_custom_command(OUTPUT ${RG_EMBED_CPP}
   COMMAND ${CMAKE_COMMAND} -DOUT=${RG_EMBED_CPP} -DROOT=${CMAKE_SOURCE_DIR}
           -DSPIRV_DIR=${RG_SPIRV_DIR} "-DFILES=${RG_EMBED_LIST}"

@@ -25,7 +25,8 @@ set(RG_SLOW_TESTS Bvh.HundredThousandTriangleSoupMatchesBruteForce
     Render.BlockContactEdgesMatchReference Render.CornellBoxDirectMatchesReferenceAndFallsWithS
     Photons.FurnaceIrradianceWithinTwoPercentEverywhere HardScene.* Scenes/HardScene.*
     Bench.TraceIsValidAndCsvHasARowPerStage Bench.SweepErrorsMatchCompare
-    Bench.SweepTasksGiveTheInProcessRows Scenes/ExternalScene.*)
+    Bench.SweepTasksGiveTheInProcessRows Scenes/ExternalScene.*
+    CyclesPeer.RendersTheCornellScenesAsTheStoredReferencesWithinNoise)
 list(JOIN RG_SLOW_TESTS ":" RG_SLOW_FILTER)
 # Lavapipe and PoCL each use every core; tests that run both in parallel only thrash.
 gtest_discover_tests(rastergi_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${RG_SLOW_FILTER}"

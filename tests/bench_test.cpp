@@ -183,18 +183,21 @@ TEST(Bench, TraceIsValidAndCsvHasARowPerStage) {
   EXPECT_LE(both, wall);
 }
 
-// The sweep's figures are those `rastergi compare` gives on the images it wrote.
+// The sweep's figures are those `rastergi compare` gives on the images it wrote, Cycles'
+// included (it needs blender: .ci/install-deps installs it).
 TEST(Bench, SweepErrorsMatchCompare) {
   const fs::path d = fresh_dir("sweep");
   const std::string scene = std::string(RASTERGI_SOURCE_DIR) + "/scenes/cornell-box";
   int code = 0;
   const std::string out =
-      run("bench " + scene + " --sweep --grid quick --pt-max-spp 32 -o " + d.string(), &code);
+      run("bench " + scene + " --sweep --grid quick --pt-max-spp 32 --peer cycles -o " + d.string(),
+          &code);
   ASSERT_EQ(code, 0) << out;
   EXPECT_NE(out.find("path tracer s"), std::string::npos) << out;
+  EXPECT_NE(out.find("Cycles / ours"), std::string::npos) << out;
   EXPECT_TRUE(fs::exists(d / "sweep.svg"));
   const auto rows = read_csv(d / "sweep.csv");
-  int ours = 0, pt = 0;
+  int ours = 0, pt = 0, cycles = 0;
   std::vector<rg::CostError> mine;
   std::vector<int> flagged;
   for (const auto& r : rows) {
@@ -209,13 +212,18 @@ TEST(Bench, SweepErrorsMatchCompare) {
       ++ours;
       mine.push_back({std::stod(r.at("seconds")), std::stod(r.at("relmse_total"))});
       flagged.push_back(std::stoi(r.at("pareto")));
+    } else if (r.at("method") == "cycles") {
+      ++cycles;
+      EXPECT_EQ(r.at("pareto"), "0");
+      EXPECT_EQ(r.at("relmse_direct"), "") << "Cycles renders no terms";
     } else {
       ++pt;
       EXPECT_EQ(r.at("pareto"), "0");
     }
   }
   EXPECT_EQ(ours, 2);
-  EXPECT_EQ(pt, 2);  // 16 and 32 spp
+  EXPECT_EQ(pt, 2);      // 16 and 32 spp
+  EXPECT_EQ(cycles, 2);  // likewise
   std::vector<int> want(mine.size(), 0);
   for (std::size_t i : rg::pareto_front(mine)) want[i] = 1;
   EXPECT_EQ(flagged, want);

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "bench/harness/cycles_peer.h"
 #include "bench/harness/svg_plot.h"
 #include "host/base/error.h"
 #include "host/base/image.h"
@@ -187,6 +188,44 @@ struct SweepRun {
     keep(std::move(p), rr.total);
   }
 
+  // Each ladder step is its own Blender process (its start-up untimed), so the ladder
+  // can stop where the path tracer's does.
+  void cycles_points(const std::string& blender) {
+    const int w = ref.total.width, h = ref.total.height;
+    const CyclesSettings cs{.blender = blender, .threads = 0, .quiet = true};
+    for (unsigned spp = st.pt_min_spp; spp <= st.pt_max_spp; spp *= 2) {
+      const std::string dir = (fs::path(st.out) / "cycles" / std::to_string(spp)).string();
+      const CyclesRender c =
+          render_cycles(scene, w, h, {{.spp = spp, .seed = st.pt_seed}}, cs, dir).at(0);
+      SweepPoint p;
+      p.method = "cycles";
+      p.label = std::to_string(spp) + " spp";
+      p.seconds = c.seconds;
+      p.total = compare_images(c.image, ref.total);
+      for (ErrorStats& e : p.terms) e = {NAN, NAN};  // Cycles renders the total only
+      if (st.progress)
+        std::fprintf(stderr, "rastergi sweep: cycles %5u spp %7.2f s  relMSE %.3g\n", spp,
+                     p.seconds, p.total.relmse);
+      const bool done = p.total.relmse < st.stop_below;
+      keep(std::move(p), c.image);
+      if (done) break;
+    }
+  }
+
+  // The peer's blender, or "" (and says so) when the sweep goes on without it.
+  std::string peer_blender(bool required) const {
+    if (st.peer.empty()) return {};
+    if (st.peer != "cycles") throw Error("--peer must be cycles, not '" + st.peer + "'");
+    const std::string b = find_blender(st.blender);
+    if (b.empty()) {
+      const std::string why =
+          "no blender on PATH (Debian package blender): the sweep has no Cycles peer";
+      if (required) throw Error(why);
+      std::fprintf(stderr, "rastergi sweep: %s; it runs without it\n", why.c_str());
+    }
+    return b;
+  }
+
   void path_tracer_points(const ClContext& cl) {
     ReferenceOptions ro;
     ro.seed = st.pt_seed;
@@ -214,23 +253,29 @@ struct SweepRun {
 SweepResult run_sweep(vk::Context& vk, const ClContext& cl, const Scene& scene,
                       const RenderOptions& base, const SweepSettings& st) {
   SweepRun run(scene, base, st);
+  const std::string blender = run.peer_blender(false);
   run.warm_up(vk, cl, 0);
   for (std::size_t i = 0; i < run.grid.size(); ++i) run.rastergi_point(vk, cl, i);
   run.path_tracer_points(cl);
+  if (!blender.empty()) run.cycles_points(blender);
   return run.result;
 }
 
 std::size_t sweep_task_count(const SweepSettings& st, const RenderOptions& base) {
-  return sweep_grid(st.grid, base).size() + 1;
+  return sweep_grid(st.grid, base).size() + (st.peer.empty() ? 1 : 2);
 }
 
 SweepResult run_sweep_task(vk::Context& vk, const ClContext& cl, const Scene& scene,
                            const RenderOptions& base, const SweepSettings& st, std::size_t task) {
   SweepRun run(scene, base, st);
-  if (task > run.grid.size())
+  const std::size_t last = sweep_task_count(st, base) - 1;
+  if (task > last)
     throw Error("--task " + std::to_string(task) + ": the " + st.grid + " grid has tasks 0 to " +
-                std::to_string(run.grid.size()) + " (the last is the path tracer)");
-  if (task == run.grid.size()) {
+                std::to_string(last) + " (then the path tracer" +
+                (st.peer.empty() ? "" : ", then " + st.peer) + ")");
+  if (task == run.grid.size() + 1) {
+    run.cycles_points(run.peer_blender(true));
+  } else if (task == run.grid.size()) {
     run.path_tracer_points(cl);
   } else {
     run.warm_up(vk, cl, task);
@@ -252,8 +297,13 @@ std::string sweep_task_json(const SweepResult& r, std::size_t task) {
     q["seconds"] = p.seconds;
     q["machine"] = p.machine;
     q["image"] = p.image;
-    q["total"] = {p.total.relmse, p.total.rmse};
-    for (int t = 0; t < 4; ++t) q[kTermNames[t]] = {p.terms[t].relmse, p.terms[t].rmse};
+    // NaN (a term the method does not render) as null: JSON has no NaN.
+    auto stats = [](const ErrorStats& e) {
+      if (!std::isfinite(e.relmse)) return nlohmann::json(nullptr);
+      return nlohmann::json::array({e.relmse, e.rmse});
+    };
+    q["total"] = stats(p.total);
+    for (int t = 0; t < 4; ++t) q[kTermNames[t]] = stats(p.terms[t]);
     j["points"].push_back(q);
   }
   return j.dump(2) + "\n";
@@ -285,7 +335,8 @@ SweepResult collect_sweep_tasks(const std::vector<std::string>& dirs, const std:
         p.machine = q.at("machine").get<std::string>();
         p.image = fs::relative(fs::path(dir) / q.at("image").get<std::string>(), out).string();
         auto stats = [&](const nlohmann::json& v) {
-          ErrorStats e;
+          ErrorStats e{NAN, NAN};
+          if (v.is_null()) return e;
           e.relmse = v.at(0).get<double>();
           e.rmse = v.at(1).get<double>();
           return e;
@@ -330,7 +381,12 @@ std::string sweep_csv(const SweepResult& r) {
     const SweepPoint& p = r.points[i];
     s << r.scene << ',' << p.method << ",\"" << p.label << "\"," << p.seconds << ','
       << p.total.relmse << ',' << p.total.rmse;
-    for (const ErrorStats& e : p.terms) s << ',' << e.relmse << ',' << e.rmse;
+    // A term the method does not render (Cycles': all but the total) is left empty.
+    for (const ErrorStats& e : p.terms)
+      if (std::isfinite(e.relmse))
+        s << ',' << e.relmse << ',' << e.rmse;
+      else
+        s << ",,";
     s << ',' << (on_front[i] ? 1 : 0) << ',' << p.image << ",\"" << p.machine << "\"\n";
   }
   return s.str();
@@ -347,6 +403,10 @@ std::string sweep_svg(const SweepResult& r, const std::vector<double>& levels) {
   for (const SweepPoint& p : r.points)
     if (p.method == "path tracer") pt.points.push_back({p.seconds, p.total.relmse});
   series.push_back(pt);
+  PlotSeries cy{"Blender Cycles", "#e67e22", {}, true, true};
+  for (const SweepPoint& p : r.points)
+    if (p.method == "cycles") cy.points.push_back({p.seconds, p.total.relmse});
+  if (!cy.points.empty()) series.push_back(cy);
   PlotSettings ps;
   ps.title = r.scene + ": total relMSE against render time";
   ps.x_label = "seconds (wall, this machine)";
@@ -358,13 +418,27 @@ std::string sweep_svg(const SweepResult& r, const std::vector<double>& levels) {
 namespace {
 
 std::string one_machine_table(const SweepResult& r, const std::vector<double>& levels) {
+  struct Peer {
+    const char* method;
+    const char* time_head;
+    const char* ratio_head;
+    std::vector<CostError> front;
+  };
+  std::vector<Peer> peers = {{"path tracer", "path tracer s", "PT / ours", {}},
+                             {"cycles", "Cycles s", "Cycles / ours", {}}};
+  for (Peer& p : peers) p.front = front_of(r, p.method);
+  // The path tracer's columns always (a sweep always runs it); Cycles' where it ran.
+  if (peers.back().front.empty()) peers.pop_back();
   const std::vector<CostError> ours = front_of(r, "rastergi");
-  const std::vector<CostError> pt = front_of(r, "path tracer");
   std::ostringstream s;
-  char line[160];
-  std::snprintf(line, sizeof line, "%-10s %16s %16s %10s\n", "relMSE", "rastergi s",
-                "path tracer s", "PT / ours");
+  char line[200];
+  std::snprintf(line, sizeof line, "%-10s %16s", "relMSE", "rastergi s");
   s << line;
+  for (const Peer& p : peers) {
+    std::snprintf(line, sizeof line, " %16s %14s", p.time_head, p.ratio_head);
+    s << line;
+  }
+  s << "\n";
   auto cell = [](const Reach& x) -> std::string {
     char b[32];
     if (!x.reached) return "not reached";
@@ -372,21 +446,26 @@ std::string one_machine_table(const SweepResult& r, const std::vector<double>& l
     return b;
   };
   for (double e : levels) {
-    const Reach a = time_to_error(ours, e), b = time_to_error(pt, e);
-    // An upper bound on our time makes the ratio a lower bound, and the reverse.
-    std::string ratio = "-";
-    if (a.reached && b.reached && !(a.at_first && b.at_first)) {
-      char b2[32];
-      std::snprintf(b2, sizeof b2, "%s%.2f",
-                    a.at_first   ? ">="
-                    : b.at_first ? "<="
-                                 : "",
-                    b.seconds / a.seconds);
-      ratio = b2;
-    }
-    std::snprintf(line, sizeof line, "%-10g %16s %16s %10s\n", e, cell(a).c_str(), cell(b).c_str(),
-                  ratio.c_str());
+    const Reach a = time_to_error(ours, e);
+    std::snprintf(line, sizeof line, "%-10g %16s", e, cell(a).c_str());
     s << line;
+    for (const Peer& p : peers) {
+      const Reach b = time_to_error(p.front, e);
+      // An upper bound on our time makes the ratio a lower bound, and the reverse.
+      std::string ratio = "-";
+      if (a.reached && b.reached && !(a.at_first && b.at_first)) {
+        char b2[32];
+        std::snprintf(b2, sizeof b2, "%s%.2f",
+                      a.at_first   ? ">="
+                      : b.at_first ? "<="
+                                   : "",
+                      b.seconds / a.seconds);
+        ratio = b2;
+      }
+      std::snprintf(line, sizeof line, " %16s %14s", cell(b).c_str(), ratio.c_str());
+      s << line;
+    }
+    s << "\n";
   }
   if (r.reference_noise > 0.0) {
     std::snprintf(line, sizeof line,
@@ -409,14 +488,16 @@ std::string sweep_table(const SweepResult& r, const std::vector<double>& levels)
   for (const std::string& m : machines) {
     SweepResult mine = r;
     mine.points.clear();
-    std::size_t ours = 0, pt = 0;
+    std::size_t ours = 0, pt = 0, cycles = 0;
     for (const SweepPoint& p : r.points)
       if (p.machine == m) {
         mine.points.push_back(p);
-        (p.method == "rastergi" ? ours : pt) += 1;
+        (p.method == "rastergi" ? ours : p.method == "cycles" ? cycles : pt) += 1;
       }
     out += "on " + m + ": " + std::to_string(ours) + " rastergi and " + std::to_string(pt) +
-           " path tracer points\n";
+           " path tracer points" +
+           (cycles ? " and " + std::to_string(cycles) + " Cycles points" : std::string()) + "\n";
+    pt += cycles;
     if (ours && pt)
       out += one_machine_table(mine, levels);
     else

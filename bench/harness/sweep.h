@@ -1,6 +1,7 @@
-// `rastergi bench --sweep`: speed against error. A grid of rastergi's quality settings
-// and one run of the reference path tracer, snapshotted at a ladder of spp, each
-// timed and scored against the scene's stored reference, total and per term.
+// `rastergi bench --sweep`: speed against error. A grid of rastergi's quality settings,
+// one run of the reference path tracer snapshotted at a ladder of spp, and with
+// `--peer cycles` Blender Cycles at the same ladder, each timed and scored against the
+// scene's stored reference (total and per term; Cycles' total only).
 #pragma once
 
 #include <array>
@@ -27,11 +28,11 @@ struct SweepConfig {
 std::vector<SweepConfig> sweep_grid(const std::string& grid, const RenderOptions& base);
 
 struct SweepPoint {
-  std::string method;  // "rastergi" or "path tracer"
+  std::string method;  // "rastergi", "path tracer" or "cycles"
   std::string label;
   double seconds = 0.0;  // the render's wall time (warm: after a warm-up render)
   ErrorStats total;
-  std::array<ErrorStats, 4> terms;  // emitted, direct, caustic, indirect
+  std::array<ErrorStats, 4> terms;  // emitted, direct, caustic, indirect (NaN: not measured)
   std::string image;                // the total.exr written for it, relative to the output
   std::string machine;              // where it ran: times compare only within one machine
 };
@@ -45,6 +46,8 @@ struct SweepSettings {
   std::string out;          // folder for the images, the CSV and the plot
   bool progress = false;
   std::string machine;  // this machine's name and devices, for each point
+  std::string peer;     // "cycles": Blender Cycles at the path tracer's spp ladder too
+  std::string blender;  // its executable ("": blender on PATH)
 };
 
 struct SweepResult {
@@ -61,7 +64,8 @@ SweepResult run_sweep(vk::Context& vk, const ClContext& cl, const Scene& scene,
 
 // The sweep as independent tasks, for other machines (`bench --sweep --list-tasks`, then
 // `--task N` each, then `--collect`): one task per rastergi setting of the grid (each
-// after its own warm-up render) and a last one for the path tracer's ladder. A task's
+// after its own warm-up render), one for the path tracer's ladder and, with a peer, a
+// last one for Cycles' (which needs blender where it runs). A task's
 // points are the in-process sweep's: the same errors, their own times.
 std::size_t sweep_task_count(const SweepSettings& settings, const RenderOptions& base);
 SweepResult run_sweep_task(vk::Context& vk, const ClContext& cl, const Scene& scene,
@@ -75,11 +79,11 @@ SweepResult collect_sweep_tasks(const std::vector<std::string>& dirs, const std:
 
 std::string sweep_csv(const SweepResult& r);
 // Error against time, log-log: every rastergi setting, rastergi's Pareto front, the
-// path tracer.
+// path tracer and Cycles.
 std::string sweep_svg(const SweepResult& r, const std::vector<double>& levels);
 // Per error level: the time each method needs (log-log interpolation on its front) and
-// their ratio; for points from several machines, one such table per machine that ran
-// both methods (a ratio of times from two machines would mean nothing).
+// each other method's ratio to rastergi's; for points from several machines, one such table per
+// machine that ran both methods (a ratio of times from two machines would mean nothing).
 std::string sweep_table(const SweepResult& r, const std::vector<double>& levels);
 
 }  // namespace rg

@@ -66,6 +66,9 @@ int list_sweep_tasks(const BenchArgs& a) {
   std::string common = "rastergi bench " + shell_quoted(a.scene) + " --sweep --grid " +
                        a.sweep_settings.grid + " --pt-max-spp " +
                        std::to_string(a.sweep_settings.pt_max_spp);
+  if (!a.sweep_settings.peer.empty()) common += " --peer " + a.sweep_settings.peer;
+  if (!a.sweep_settings.blender.empty())
+    common += " --blender " + shell_quoted(a.sweep_settings.blender);
   for (const std::string& f : render_args(a.options)) common += " " + shell_quoted(f);
   for (std::size_t i = 0; i < n; ++i)
     std::printf("%s --task %zu -o %s\n", common.c_str(), i,
@@ -108,6 +111,8 @@ int run_scaling_mode(const BenchArgs& a, const Common& c, vk::Context& vk, const
 int run_bench_command(BenchArgs& a, const Common& c) {
   const bool task_mode = a.list_tasks || a.task >= 0 || !a.collect.empty();
   if (task_mode && !a.sweep) throw Error("--list-tasks, --task and --collect go with --sweep");
+  if ((!a.sweep_settings.peer.empty() || !a.sweep_settings.blender.empty()) && !a.sweep)
+    throw Error("--peer and --blender go with --sweep");
   if (a.list_tasks) return list_sweep_tasks(a);
   check_output_dir(a.out);
   if (!a.collect.empty()) {
@@ -177,6 +182,13 @@ Command add_bench_command(CLI::App& app, const Common& common) {
                   "The sweep's path tracer: its last snapshot, in spp")
       ->default_val(a->sweep_settings.pt_max_spp)
       ->check(CLI::Range(16u, 1u << 20));
+  cmd->add_option("--peer", a->sweep_settings.peer,
+                  "With --sweep: also render the scene in this peer at the path tracer's spp "
+                  "ladder and time it against ours: cycles (Blender Cycles, CPU, our thread "
+                  "count, unbiased path tracing; skipped, with a note, without blender)")
+      ->check(CLI::IsMember({"cycles"}));
+  cmd->add_option("--blender", a->sweep_settings.blender,
+                  "With --peer cycles: the blender executable (default: blender on PATH)");
   cmd->add_flag("--list-tasks", a->list_tasks,
                 "With --sweep: print the sweep's points as self-contained commands (--task N), "
                 "to run on any machines; then --collect their folders");
