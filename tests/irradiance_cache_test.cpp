@@ -78,6 +78,19 @@ TEST(IrradianceCache, EveryPointIsServedAndALinearFieldIsOffByAtMostItsSlopeTime
 // are exact for the pilot's rotated directions, so its noise (R up to about 5.7 times
 // the distance to the wall) is in. For every accuracy the flag takes and 64 pilot
 // rotations, the dark side stays exactly 0 (at a = 0.6 light crosses: checked).
+// The pilot costs P directions over every point: below D = 2P the full gather is the
+// cheaper, and the cache stands aside.
+TEST(IrradianceCache, RunsOnlyWhereItCanPay) {
+  IrradianceCacheSettings s;
+  s.pilot_directions = 32;
+  EXPECT_TRUE(cache_runs(s, 64));
+  EXPECT_TRUE(cache_runs(s, 256));
+  EXPECT_FALSE(cache_runs(s, 63));
+  EXPECT_FALSE(cache_runs(s, 16));
+  s.accuracy = 0.0f;
+  EXPECT_FALSE(cache_runs(s, 256));
+}
+
 TEST(IrradianceCache, NoRecordServesAcrossAThinWallOrFromItsOtherFace) {
   const float t = 1e-3f;
   std::vector<RgGatherPoint> pts;

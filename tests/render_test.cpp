@@ -4,6 +4,7 @@
 // message anywhere.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <glm/glm.hpp>
@@ -467,7 +468,9 @@ Scene sealed_scene(bool open_top) {
 }
 
 // Depth peeling and fragment lists compute the same quantity: their indirect terms
-// agree within 1e-4 relMSE on every test scene.
+// agree within 1e-4 relMSE on every test scene. Point by point, so at 128x128 (a
+// quarter of the Cornell scenes' gather points; at 256x256 these full gathers took 2
+// minutes of the suite).
 TEST(Render, PeelAndListsAgree) {
   std::vector<Scene> scenes = {load_scene(test::source_path("scenes/cornell-box")),
                                load_scene(test::source_path("scenes/cornell-caustics")),
@@ -477,6 +480,8 @@ TEST(Render, PeelAndListsAgree) {
     o.light_samples = 4;
     o.directions = 64;
     o.gather_cache.accuracy = 0.0f;  // the gathers themselves, point by point
+    o.width = std::min(s.settings.width, 128);
+    o.height = std::min(s.settings.height, 128);
     o.gather_method = GatherMethod::lists;
     const Image a = render_checked(s, o).terms[RG_TERM_INDIRECT];
     o.gather_method = GatherMethod::peel;

@@ -80,8 +80,10 @@ std::vector<SweepConfig> sweep_grid(const std::string& grid, const RenderOptions
     return g;
   }
   if (grid != "full") throw Error("--grid must be full or quick, not '" + grid + "'");
-  // Everything at once: photons, S and D by 2 per step (about twice the time).
-  for (int level = -3; level <= 1; ++level) {
+  // Everything at once: photons, S and D by 2 per step (about twice the time), from a
+  // sixteenth, so that the cheapest point sits above the table's levels on the Cornell
+  // scenes (at an eighth, cornell-caustics was already at 2.0e-3).
+  for (int level = -4; level <= 1; ++level) {
     const double f = std::ldexp(1.0, level);
     RenderOptions o = base;
     o.photons.global_photons = scaled(base.photons.global_photons, f);

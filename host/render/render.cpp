@@ -140,8 +140,9 @@ std::vector<float> gather_stage(vk::Context& vk, const vk::SceneGeometry& geomet
   FinalGather gather(vk, geometry, shading,
                      FinalGatherSettings{.res = o.gather_res, .method = o.gather_method});
   const std::vector<GatherDirection> dirs = gather_directions(o.directions, o.seed);
-  const unsigned pilot =
-      o.gather_cache.accuracy > 0.0f ? std::max(o.gather_cache.pilot_directions, 1u) : 0u;
+  const unsigned pilot = cache_runs(o.gather_cache, dirs.size()) && !points.empty()
+                             ? std::max(o.gather_cache.pilot_directions, 1u)
+                             : 0u;
   Progress bar("final gather", static_cast<double>(dirs.size() + pilot), o.progress);
   CachedIrradiance c = cached_irradiance(gather, points, dirs, o.gather_cache, o.seed,
                                          [&](uint32_t done, uint32_t) { bar.update(done); });
@@ -294,6 +295,7 @@ void write_render(const std::string& dir, const Scene& scene, const RenderResult
   j["final_gather"] = {{"method", gather_method_name(o.gather_method)},
                        {"cache_accuracy", o.gather_cache.accuracy},
                        {"cache_pilot_directions", o.gather_cache.pilot_directions},
+                       {"cache_ran", cache_runs(o.gather_cache, o.directions)},
                        {"records", r.gather_records},
                        {"directions", o.directions},
                        {"resolution", o.gather_res},

@@ -211,13 +211,17 @@ std::vector<float> interpolate_records(const std::vector<RgGatherPoint>& points,
   return out;
 }
 
+bool cache_runs(const IrradianceCacheSettings& settings, std::size_t directions) {
+  return settings.accuracy > 0.0f && directions >= 2u * std::max(settings.pilot_directions, 1u);
+}
+
 CachedIrradiance cached_irradiance(FinalGather& gather, const std::vector<RgGatherPoint>& points,
                                    const std::vector<GatherDirection>& directions,
                                    const IrradianceCacheSettings& settings, unsigned seed,
                                    const std::function<void(uint32_t, uint32_t)>& progress) {
   check_cache_accuracy(settings.accuracy);
   CachedIrradiance c;
-  if (!(settings.accuracy > 0.0f) || points.empty()) {
+  if (!cache_runs(settings, directions.size()) || points.empty()) {
     c.irradiance = gather.irradiance(points, directions, progress);
     c.records = points.size();
     c.device_seconds = gather.last_device_seconds();

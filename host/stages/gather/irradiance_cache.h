@@ -70,8 +70,16 @@ struct CachedIrradiance {
 // Throws unless `accuracy` is 0 (no cache) or within [kMinCacheAccuracy, kMaxCacheAccuracy].
 void check_cache_accuracy(float accuracy);
 
+// Whether the cache runs for a gather of `directions`: it costs the pilot's P
+// directions over every point plus D over a share f of them, against D over all, so it
+// pays only for D > P / (1 - f). With f up to about a half on the hard scenes, it runs
+// from D = 2P (cornell-box, f = 0.14: 3.1 s against the full gather's 4.0 s at D = 64;
+// at D = 32 the pilot alone costs what the full gather does).
+bool cache_runs(const IrradianceCacheSettings& settings, std::size_t directions);
+
 // The final gather through the cache: the pilot over all points, the full gather over
-// the records, the interpolation. With accuracy 0 the full gather over every point.
+// the records, the interpolation. Where the cache does not run (accuracy 0, or
+// cache_runs() false), the full gather over every point.
 CachedIrradiance cached_irradiance(
     FinalGather& gather, const std::vector<RgGatherPoint>& points,
     const std::vector<GatherDirection>& directions, const IrradianceCacheSettings& settings,
