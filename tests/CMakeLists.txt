@@ -26,7 +26,8 @@ set(RG_SLOW_TESTS Bvh.HundredThousandTriangleSoupMatchesBruteForce
     Photons.FurnaceIrradianceWithinTwoPercentEverywhere HardScene.* Scenes/HardScene.*
     Bench.TraceIsValidAndCsvHasARowPerStage Bench.SweepErrorsMatchCompare
     Bench.SweepTasksGiveTheInProcessRows Scenes/ExternalScene.*
-    CyclesPeer.RendersTheCornellScenesAsTheStoredReferencesWithinNoise)
+    CyclesPeer.RendersTheCornellScenesAsTheStoredReferencesWithinNoise
+    CyclesPeer.TintedSpecularsAndAWideImageAsOurPathTracer)
 list(JOIN RG_SLOW_TESTS ":" RG_SLOW_FILTER)
 # Lavapipe and PoCL each use every core; tests that run both in parallel only thrash.
 gtest_discover_tests(rastergi_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${RG_SLOW_FILTER}"

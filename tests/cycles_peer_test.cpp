@@ -3,15 +3,20 @@
 // ratio against it compares renders of one scene.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "bench/harness/cycles_peer.h"
 #include "host/base/image.h"
 #include "host/base/metrics.h"
+#include "host/opencl/cl_context.h"
+#include "host/reference/path_tracer.h"
+#include "tests/memory_files.h"
 #include "tests/test_scenes.h"
 
 namespace rg {
@@ -89,52 +94,124 @@ TEST(CyclesPeer, NamesAMissingBlender) {
   }
 }
 
-// Cycles at a few independent seeds against the stored reference, per pixel and
-// channel: the mean over seeds m, their sample variance s^2 and the reference's own
-// variance v. Without a bias, E[(m - ref)^2] = s^2 / N + v, so the relMSE observed over
-// the relMSE those variances predict is 1 within its noise; a wrong camera, emitter,
-// material or image orientation puts it far outside. The image means hold within 1%
-// besides (a bias of 1% in the mean alone would barely move the ratio at these spp).
-TEST(CyclesPeer, RendersTheCornellScenesAsTheStoredReferencesWithinNoise) {
+// Cycles at a few independent seeds against a reference, per pixel and channel: the
+// mean over seeds m, their sample variance s^2 and the reference's own variance v.
+// Without a bias, E[(m - ref)^2] = s^2 / N + v, so the relMSE observed over the relMSE
+// those variances predict is 1 within its noise; a wrong camera, emitter, material or
+// image orientation puts it far outside. Each channel's image mean is held too, within
+// 1% plus 4 standard deviations of the two noises (a bias of 1% in the mean alone
+// would barely move the ratio at these spp).
+struct Agreement {
+  double observed = 0.0, expected = 0.0;             // relMSE
+  std::array<double, 3> mean_ratio{}, mean_sigma{};  // ours / reference; its noise, relative
+  double ratio() const { return observed / expected; }
+};
+
+Agreement agreement(const std::vector<CyclesRender>& r, const Image& ref, const Image& var) {
+  Agreement a;
+  const double n = static_cast<double>(r.size());
+  std::array<double, 3> sum{}, sum_ref{}, var_sum{};
+  for (std::size_t i = 0; i < ref.rgb.size(); ++i) {
+    double m = 0.0, m2 = 0.0;
+    for (const CyclesRender& c : r) m += c.image.rgb[i];
+    m /= n;
+    for (const CyclesRender& c : r) m2 += (c.image.rgb[i] - m) * (c.image.rgb[i] - m);
+    const double w = 1.0 / (static_cast<double>(ref.rgb[i]) * ref.rgb[i] + 0.01);
+    const double noise = m2 / (n - 1.0) / n + var.rgb[i];
+    a.observed += (m - ref.rgb[i]) * (m - ref.rgb[i]) * w;
+    a.expected += noise * w;
+    sum[i % 3] += m;
+    sum_ref[i % 3] += ref.rgb[i];
+    var_sum[i % 3] += noise;
+  }
+  for (int c = 0; c < 3; ++c) {
+    a.mean_ratio[c] = sum[c] / sum_ref[c];
+    a.mean_sigma[c] = std::sqrt(var_sum[c]) / sum_ref[c];
+  }
+  const double px = static_cast<double>(ref.rgb.size());
+  a.observed /= px;
+  a.expected /= px;
+  return a;
+}
+
+void expect_agreement(const Agreement& a, const std::string& name) {
+  std::printf(
+      "%s: relMSE %.3g observed over %.3g expected from the noise: %.3f; image mean "
+      "ratio %.4f %.4f %.4f (noise %.4f %.4f %.4f)\n",
+      name.c_str(), a.observed, a.expected, a.ratio(), a.mean_ratio[0], a.mean_ratio[1],
+      a.mean_ratio[2], a.mean_sigma[0], a.mean_sigma[1], a.mean_sigma[2]);
+  EXPECT_GT(a.ratio(), 0.8) << name;
+  EXPECT_LT(a.ratio(), 1.25) << name;
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_LT(std::abs(a.mean_ratio[c] - 1.0), 0.01 + 4.0 * a.mean_sigma[c])
+        << name << " channel " << c;
+  }
+}
+
+std::vector<CyclesJobRender> seeds(int count, unsigned spp) {
+  std::vector<CyclesJobRender> jobs;
+  for (int k = 0; k < count; ++k)
+    jobs.push_back({.spp = spp, .seed = 101u + static_cast<unsigned>(k)});
+  return jobs;
+}
+
+std::string blender_or_fail() {
   const std::string blender = find_blender();
-  ASSERT_FALSE(blender.empty()) << "no blender on PATH: install the Debian package blender "
+  EXPECT_FALSE(blender.empty()) << "no blender on PATH: install the Debian package blender "
                                    "(.ci/install-deps does)";
-  constexpr int kSeeds = 4;
-  constexpr unsigned kSpp = 16;
+  return blender;
+}
+
+// Both Cornell scenes at 4 seeds of 16 spp against their stored references.
+TEST(CyclesPeer, RendersTheCornellScenesAsTheStoredReferencesWithinNoise) {
+  const std::string blender = blender_or_fail();
+  if (blender.empty()) return;
   for (const char* name : {"cornell-box", "cornell-caustics"}) {
     const Scene s = load_scene(test::source_path(std::string("scenes/") + name));
     const std::string ref_dir = test::source_path(std::string("scenes/") + name + "/reference");
     const Image ref = read_image(ref_dir + "/total.exr");
     const Image var = read_image(ref_dir + "/variance.exr");
-    std::vector<CyclesJobRender> jobs;
-    for (int k = 0; k < kSeeds; ++k) jobs.push_back({.spp = kSpp, .seed = 101u + k});
     const std::vector<CyclesRender> r =
-        render_cycles(s, ref.width, ref.height, jobs, CyclesSettings{.blender = blender},
+        render_cycles(s, ref.width, ref.height, seeds(4, 16), CyclesSettings{.blender = blender},
                       fresh_dir(name).string());
-    ASSERT_EQ(r.size(), jobs.size());
-    Image mean(ref.width, ref.height);
-    double observed = 0.0, expected = 0.0;
-    for (std::size_t i = 0; i < ref.rgb.size(); ++i) {
-      double m = 0.0, m2 = 0.0;
-      for (const CyclesRender& c : r) m += c.image.rgb[i];
-      m /= kSeeds;
-      for (const CyclesRender& c : r) m2 += (c.image.rgb[i] - m) * (c.image.rgb[i] - m);
-      mean.rgb[i] = static_cast<float>(m);
-      const double w = 1.0 / (static_cast<double>(ref.rgb[i]) * ref.rgb[i] + 0.01);
-      observed += (m - ref.rgb[i]) * (m - ref.rgb[i]) * w;
-      expected += (m2 / (kSeeds - 1) / kSeeds + var.rgb[i]) * w;
-    }
-    const double ratio = observed / expected, n = static_cast<double>(ref.rgb.size());
-    const FluxStats f = flux_stats(mean, ref, &var);
-    std::printf(
-        "%s: Cycles %d x %u spp, relMSE %.3g observed over %.3g expected from the "
-        "noise: %.3f; image mean ratio %.4f %.4f %.4f (%.2f s a render)\n",
-        name, kSeeds, kSpp, observed / n, expected / n, ratio, f.ratio(0), f.ratio(1), f.ratio(2),
-        r[0].seconds);
-    EXPECT_GT(ratio, 0.8) << name;
-    EXPECT_LT(ratio, 1.25) << name;
-    EXPECT_LT(f.worst_ratio_error(), 0.01) << name;
+    ASSERT_EQ(r.size(), 4u);
+    expect_agreement(agreement(r, ref, var), name);
   }
+}
+
+// What the Cornell scenes leave unchecked: tinted specular surfaces (a mirror's Ks; glass
+// that tints only what it transmits) and an image twice as wide as tall, against our own
+// path tracer on the same scene. The bounce limit is left where it does not bind: at a
+// low max_depth the two cut paths differently (after its last bounce Cycles still
+// follows the sampled ray to an emitter, so a caustic seen in a mirror counts there;
+// at max_depth 4 Cycles was 0.6 to 0.9% brighter).
+TEST(CyclesPeer, TintedSpecularsAndAWideImageAsOurPathTracer) {
+  const std::string blender = blender_or_fail();
+  if (blender.empty()) return;
+  test::MemoryFiles f;
+  std::ifstream obj(test::source_path("scenes/cornell-caustics/cornell-caustics.obj"));
+  f.files["s/cornell-caustics.obj"].assign(std::istreambuf_iterator<char>(obj), {});
+  f.files["s/cornell-caustics.mtl"] =
+      "newmtl white\nKd 0.725 0.71 0.68\nnewmtl red\nKd 0.63 0.065 0.05\nnewmtl green\n"
+      "Kd 0.14 0.45 0.091\nnewmtl light\nKd 0.78 0.78 0.78\nKe 17 12 4\nnewmtl mirror\n"
+      "illum 5\nKs 0.9 0.6 0.3\nnewmtl glass\nillum 7\nNi 1.5\nTf 0.5 0.8 1\n";
+  f.files["s/scene.json"] =
+      R"({"obj": "cornell-caustics.obj", "camera": {"eye": [278, 273, -800],
+          "look_at": [278, 200, 0], "up": [0, 1, 0], "fov_y": 30},
+          "resolution": [64, 32]})";
+  const Scene s = load_scene_from(f, "s/scene.json");
+  ClContext cl;
+  ReferenceOptions ro;
+  ro.spp = 1024;
+  ro.seed = 5;
+  ro.max_depth = s.settings.max_depth;
+  ro.progress = false;
+  const ReferenceResult ref = render_reference(cl, s, ro);
+  const std::vector<CyclesRender> r = render_cycles(
+      s, 64, 32, seeds(4, 256), CyclesSettings{.blender = blender}, fresh_dir("tinted").string());
+  ASSERT_EQ(r.size(), 4u);
+  ASSERT_EQ(r[0].image.width, 64);
+  expect_agreement(agreement(r, ref.total, ref.variance), "tinted, 64x32");
 }
 
 }  // namespace

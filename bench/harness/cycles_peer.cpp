@@ -50,15 +50,17 @@ bool executable(const fs::path& p) {
 }  // namespace
 
 std::string find_blender(const std::string& path) {
-  if (!path.empty()) {
-    if (!executable(path)) throw Error("--blender " + path + ": not an executable file");
-    return path;
+  // A bare name is looked up on PATH, as a shell would.
+  const std::string name = path.empty() ? "blender" : path;
+  if (name.find('/') != std::string::npos) {
+    if (!executable(name)) throw Error("--blender " + name + ": not an executable file");
+    return name;
   }
   const char* env = std::getenv("PATH");
   std::stringstream dirs(env ? env : "/usr/bin:/bin");
   for (std::string d; std::getline(dirs, d, ':');)
-    if (!d.empty() && executable(fs::path(d) / "blender"))
-      return (fs::path(d) / "blender").string();
+    if (!d.empty() && executable(fs::path(d) / name)) return (fs::path(d) / name).string();
+  if (!path.empty()) throw Error("--blender " + path + ": not found on PATH");
   return {};
 }
 
@@ -104,7 +106,9 @@ void write_cycles_job(const Scene& scene, int width, int height,
                  {"clip_end", 10.0f * extent}};
   j["width"] = width;
   j["height"] = height;
-  j["max_depth"] = std::clamp(scene.settings.max_depth, 1u, 1024u);  // Cycles' limit
+  // Cycles counts the bounces after the first hit (0: direct light only), our max_depth
+  // the hits (1: direct light only); 1024 is Cycles' limit.
+  j["max_bounces"] = std::clamp(scene.settings.max_depth, 1u, 1025u) - 1u;
   j["threads"] = threads ? threads : std::max(1u, std::thread::hardware_concurrency());
   for (std::size_t i = 0; i < renders.size(); ++i)
     j["renders"].push_back({{"spp", renders[i].spp},
@@ -120,6 +124,12 @@ std::vector<CyclesRender> render_cycles(const Scene& scene, int width, int heigh
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw Error(dir + ": cannot create the Cycles peer's folder: " + ec.message());
+  // A folder used before must not lend its results to a Blender that wrote none.
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n == "cycles-result.json" || (n.rfind("cycles-", 0) == 0 && e.path().extension() == ".exr"))
+      fs::remove(e.path(), ec);
+  }
   write_cycles_job(scene, width, height, renders, settings.threads, dir);
   const std::string script = dir + "/cycles_render.py";
   write_text(script, std::string(embedded_file("bench/harness/cycles_render.py").text()));

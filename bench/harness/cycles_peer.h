@@ -12,8 +12,9 @@
 
 namespace rg {
 
-// The blender executable: `path` if given (it must exist), else `blender` on PATH; ""
-// when there is none.
+// The blender executable: `path` if given (a path must be executable; a bare name is
+// looked up on PATH), else `blender` on PATH, or "" when there is none. Throws rg::Error
+// for a `path` that does not lead to an executable.
 std::string find_blender(const std::string& path = {});
 
 struct CyclesSettings {

@@ -120,54 +120,69 @@ def build_camera(job):
     bpy.context.scene.camera = obj
 
 
+def set_all(owner, values):
+    # Blender accepts an attribute it does not know without a word: a setting misspelled
+    # or gone in another Blender version must stop the render instead.
+    for name, value in values.items():
+        if name not in owner.bl_rna.properties:
+            fail("this Blender (%s) has no setting %s.%s" % (bpy.app.version_string, owner.bl_rna.identifier, name))
+        setattr(owner, name, value)
+
+
 def configure(job):
     s = bpy.context.scene
     s.render.engine = "CYCLES"
-    cy = s.cycles
-    cy.device = "CPU"
-    cy.progressive = "PATH"
-    cy.use_adaptive_sampling = False
-    cy.use_denoising = False
-    cy.use_preview_denoising = False
-    cy.sample_clamp_direct = 0.0
-    cy.sample_clamp_indirect = 0.0
-    cy.blur_glossy = 0.0
-    cy.caustics_reflective = True
-    cy.caustics_refractive = True
-    cy.light_sampling_threshold = 0.0
-    cy.pixel_filter_type = "BOX"
-    cy.filter_width = 1.0
-    cy.use_animated_seed = False
-    depth = job["max_depth"]
-    cy.max_bounces = depth
-    cy.diffuse_bounces = depth
-    cy.glossy_bounces = depth
-    cy.transmission_bounces = depth
-    cy.transparent_max_bounces = depth
-    cy.volume_bounces = 0
-    s.render.threads_mode = "FIXED"
-    s.render.threads = job["threads"]
-    s.render.resolution_x = job["width"]
-    s.render.resolution_y = job["height"]
-    s.render.resolution_percentage = 100
-    s.render.pixel_aspect_x = 1.0
-    s.render.pixel_aspect_y = 1.0
-    s.render.film_transparent = False
-    s.render.use_compositing = False
-    s.render.use_sequencer = False
-    s.view_settings.view_transform = "Standard"
-    s.view_settings.look = "None"
-    s.view_settings.exposure = 0.0
-    s.view_settings.gamma = 1.0
+    # Cycles counts bounces after the first hit (0: direct light only); our max_depth
+    # counts the hits (1: direct light only).
+    bounces = job["max_bounces"]
+    set_all(
+        s.cycles,
+        {
+            "device": "CPU",
+            "use_adaptive_sampling": False,
+            "use_denoising": False,
+            "use_preview_denoising": False,
+            "sample_clamp_direct": 0.0,
+            "sample_clamp_indirect": 0.0,
+            "blur_glossy": 0.0,
+            "caustics_reflective": True,
+            "caustics_refractive": True,
+            "light_sampling_threshold": 0.0,
+            "pixel_filter_type": "BOX",
+            "filter_width": 1.0,
+            "use_animated_seed": False,
+            "max_bounces": bounces,
+            "diffuse_bounces": bounces,
+            "glossy_bounces": bounces,
+            "transmission_bounces": bounces,
+            "transparent_max_bounces": bounces,
+            "volume_bounces": 0,
+        },
+    )
+    set_all(
+        s.render,
+        {
+            "threads_mode": "FIXED",
+            "threads": job["threads"],
+            "resolution_x": job["width"],
+            "resolution_y": job["height"],
+            "resolution_percentage": 100,
+            "pixel_aspect_x": 1.0,
+            "pixel_aspect_y": 1.0,
+            "film_transparent": False,
+            "use_compositing": False,
+            "use_sequencer": False,
+        },
+    )
+    set_all(s.view_settings, {"view_transform": "Standard", "look": "None", "exposure": 0.0, "gamma": 1.0})
     world = bpy.data.worlds.new("black")
     world.use_nodes = True
     world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.0
     s.world = world
-    im = s.render.image_settings
-    im.file_format = "OPEN_EXR"
-    im.color_depth = "32"
-    im.color_mode = "RGB"
-    im.exr_codec = "ZIP"
+    set_all(
+        s.render.image_settings,
+        {"file_format": "OPEN_EXR", "color_depth": "32", "color_mode": "RGB", "exr_codec": "ZIP"},
+    )
 
 
 def render(spp, seed, path):

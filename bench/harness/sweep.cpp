@@ -259,7 +259,16 @@ SweepResult run_sweep(vk::Context& vk, const ClContext& cl, const Scene& scene,
   run.warm_up(vk, cl, 0);
   for (std::size_t i = 0; i < run.grid.size(); ++i) run.rastergi_point(vk, cl, i);
   run.path_tracer_points(cl);
-  if (!blender.empty()) run.cycles_points(blender);
+  // The peer failing costs its rows, not the sweep already measured.
+  if (!blender.empty()) {
+    try {
+      run.cycles_points(blender);
+    } catch (const Error& e) {
+      std::fprintf(stderr,
+                   "rastergi sweep: the Cycles peer failed; the sweep goes on without it: %s\n",
+                   e.what());
+    }
+  }
   return run.result;
 }
 
@@ -301,7 +310,7 @@ std::string sweep_task_json(const SweepResult& r, std::size_t task) {
     q["image"] = p.image;
     // NaN (a term the method does not render) as null: JSON has no NaN.
     auto stats = [](const ErrorStats& e) {
-      if (!std::isfinite(e.relmse)) return nlohmann::json(nullptr);
+      if (!std::isfinite(e.relmse) || !std::isfinite(e.rmse)) return nlohmann::json(nullptr);
       return nlohmann::json::array({e.relmse, e.rmse});
     };
     q["total"] = stats(p.total);
@@ -385,7 +394,7 @@ std::string sweep_csv(const SweepResult& r) {
       << p.total.relmse << ',' << p.total.rmse;
     // A term the method does not render (Cycles': all but the total) is left empty.
     for (const ErrorStats& e : p.terms)
-      if (std::isfinite(e.relmse))
+      if (std::isfinite(e.relmse) && std::isfinite(e.rmse))
         s << ',' << e.relmse << ',' << e.rmse;
       else
         s << ",,";
@@ -429,8 +438,9 @@ std::string one_machine_table(const SweepResult& r, const std::vector<double>& l
   std::vector<Peer> peers = {{"path tracer", "path tracer s", "PT / ours", {}},
                              {"cycles", "Cycles s", "Cycles / ours", {}}};
   for (Peer& p : peers) p.front = front_of(r, p.method);
-  // The path tracer's columns always (a sweep always runs it); Cycles' where it ran.
-  if (peers.back().front.empty()) peers.pop_back();
+  // The columns of the methods that ran here; the path tracer's when none did.
+  std::erase_if(peers, [](const Peer& p) { return p.front.empty(); });
+  if (peers.empty()) peers.push_back({"path tracer", "path tracer s", "PT / ours", {}});
   const std::vector<CostError> ours = front_of(r, "rastergi");
   std::ostringstream s;
   char line[200];

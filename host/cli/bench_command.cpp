@@ -113,6 +113,8 @@ int run_bench_command(BenchArgs& a, const Common& c) {
   if (task_mode && !a.sweep) throw Error("--list-tasks, --task and --collect go with --sweep");
   if ((!a.sweep_settings.peer.empty() || !a.sweep_settings.blender.empty()) && !a.sweep)
     throw Error("--peer and --blender go with --sweep");
+  if (!a.sweep_settings.blender.empty() && a.sweep_settings.peer.empty())
+    throw Error("--blender goes with --peer cycles");
   if (a.list_tasks) return list_sweep_tasks(a);
   check_output_dir(a.out);
   if (!a.collect.empty()) {

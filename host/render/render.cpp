@@ -292,15 +292,16 @@ void write_render(const std::string& dir, const Scene& scene, const RenderResult
                   {"irradiance_spacing", o.photons.lattice_spacing}};
   j["irradiance_samples"] = r.irradiance_samples;
   j["irradiance_lattice_spacing"] = r.irradiance_spacing;
-  j["final_gather"] = {{"method", gather_method_name(o.gather_method)},
-                       {"cache_accuracy", o.gather_cache.accuracy},
-                       {"cache_pilot_directions", o.gather_cache.pilot_directions},
-                       {"cache_ran", cache_runs(o.gather_cache, o.directions)},
-                       {"records", r.gather_records},
-                       {"directions", o.directions},
-                       {"resolution", o.gather_res},
-                       {"layers", r.gather_layers},
-                       {"peak_bytes", r.gather_peak_bytes}};
+  j["final_gather"] = {
+      {"method", gather_method_name(o.gather_method)},
+      {"cache_accuracy", o.gather_cache.accuracy},
+      {"cache_pilot_directions", o.gather_cache.pilot_directions},
+      {"cache_ran", cache_runs(o.gather_cache, o.directions) && r.gather_points > 0},
+      {"records", r.gather_records},
+      {"directions", o.directions},
+      {"resolution", o.gather_res},
+      {"layers", r.gather_layers},
+      {"peak_bytes", r.gather_peak_bytes}};
   j["aa"] = {{"extra_samples", o.aa.extra}, {"pixels", r.aa_pixels}};
   j["serial"] = o.serial;
   j["overlap_seconds"] = r.overlap_seconds;
