@@ -209,16 +209,37 @@ void ClContext::read(const ClMem& m, void* dst, std::size_t bytes) const {
 
 double ClContext::run(const ClKernel& k, std::size_t global) const {
   global = std::max<std::size_t>(global, 1);
-  cl_event ev = nullptr;
+  // With no local size PoCL picks a divisor of the global size, and compiles (about half
+  // a second each) and caches a work-group function for every local size it picks: each
+  // new image size or photon count paid it anew. A fixed local size for all but the
+  // last global % local items, and 1 for those (at an offset: every kernel reads its
+  // item from get_global_id alone), keeps it to two functions a kernel, ever.
+  std::size_t group = 0;
+  CL_CHECK(clGetKernelWorkGroupInfo(k.get(), device_, CL_KERNEL_WORK_GROUP_SIZE, sizeof group,
+                                    &group, nullptr));
+  std::size_t local = kLocalSize;
+  while (local > 1 && local > group) local /= 2;
+  const std::size_t body = global / local * local, tail = global - body;
+  cl_event first = nullptr, last = nullptr;
   const double submit_us = trace::now_us();
-  CL_CHECK(
-      clEnqueueNDRangeKernel(queue_.get(), k.get(), 1, nullptr, &global, nullptr, 0, nullptr, &ev));
-  ClEvent event(ev);
-  CL_CHECK(clWaitForEvents(1, &ev));
+  if (body > 0) {
+    CL_CHECK(clEnqueueNDRangeKernel(queue_.get(), k.get(), 1, nullptr, &body, &local, 0, nullptr,
+                                    &first));
+  }
+  ClEvent first_event(first);
+  if (tail > 0) {
+    const std::size_t one = 1;
+    CL_CHECK(
+        clEnqueueNDRangeKernel(queue_.get(), k.get(), 1, &body, &tail, &one, 0, nullptr, &last));
+  }
+  ClEvent last_event(last);
+  if (first == nullptr) first = last;
+  if (last == nullptr) last = first;
+  CL_CHECK(clWaitForEvents(1, &last));
   const double done_us = trace::now_us();
   cl_ulong t0 = 0, t1 = 0;
-  CL_CHECK(clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_START, sizeof t0, &t0, nullptr));
-  CL_CHECK(clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_END, sizeof t1, &t1, nullptr));
+  CL_CHECK(clGetEventProfilingInfo(first, CL_PROFILING_COMMAND_START, sizeof t0, &t0, nullptr));
+  CL_CHECK(clGetEventProfilingInfo(last, CL_PROFILING_COMMAND_END, sizeof t1, &t1, nullptr));
   const double seconds = static_cast<double>(t1 - t0) * 1e-9;
   if (trace::enabled()) {
     char name[256] = {};

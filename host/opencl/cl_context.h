@@ -87,8 +87,11 @@ class ClContext {
   }
   void read(const ClMem& m, void* dst, std::size_t bytes) const;
   // Runs `k` over `global` work-items, waits, and returns the device's own time for it
-  // in seconds (OpenCL profiling events).
+  // in seconds (OpenCL profiling events). Work-groups of kLocalSize items (fewer where
+  // the kernel allows fewer), the rest in groups of one (cl_context.cpp): a kernel may
+  // rely on get_global_id(0) only.
   double run(const ClKernel& k, std::size_t global) const;
+  static constexpr std::size_t kLocalSize = 64;
 
  private:
   ClDeviceInfo info_;
