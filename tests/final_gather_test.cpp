@@ -361,6 +361,77 @@ TEST(FinalGather, MatchesCpuRayCastOnCornellBox) {
   EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
 }
 
+// (b') The distances the irradiance cache's pilot measures (FinalGather::
+// inverse_distances), against the same CPU ray casts: per (point, direction) 1 / lambda
+// of the nearest surface, either face, or 0 for a miss (or a plane within two texels).
+// Clean pairs (as in (b)) must agree to 1e-3 relative, all but 1% of all pairs too.
+TEST(FinalGather, InverseDistancesMatchCpuRayCastOnCornellBox) {
+  const SceneSetup s = setup_of(load_scene(test::source_path("scenes/cornell-box")));
+  const std::vector<RgTriangle>& tris = s.scene.triangles;
+  const IrradianceLattice lattice =
+      synthetic_lattice(tris, s.diffuse, 40.0f, [&](D3 p) { return smooth_field(p, 556.0); });
+  const std::vector<RgGatherPoint> points = random_points(s, 200, 13);
+  const std::vector<GatherDirection> dirs = fibonacci_directions(64);
+  vk::Context ctx(vk::VkOptions{.device = "", .validation = true});
+  const vk::SceneGeometry geometry(ctx, tris);
+  for (GatherMethod method : {GatherMethod::lists, GatherMethod::peel}) {
+    FinalGather gather(ctx, geometry, shading_of(lattice, s.albedo),
+                       FinalGatherSettings{.method = method});
+    const double offset = gather.normal_offset();
+    const double texel = 2.0 * gather.radius() / (256 - 1);
+    int pairs = 0, clean = 0, clean_bad = 0, bad = 0, hits = 0;
+    for (const GatherDirection& g : dirs) {
+      const std::vector<float> inv = gather.inverse_distances(points, {g});
+      ASSERT_EQ(inv.size(), points.size());
+      const D3 w = normalized(d3(g.dir));
+      const D3 helper = std::abs(w[0]) < 0.9 ? D3{1, 0, 0} : D3{0, 1, 0};
+      const D3 r = normalized(cross(w, helper)), u = cross(w, r);
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        const D3 n = d3(points[i].normal);
+        const double c = dot(n, w);
+        if (c <= 0.0) {
+          EXPECT_EQ(inv[i], 0.0f) << name_of(method) << ": point " << i << " behind its normal";
+          continue;
+        }
+        ++pairs;
+        const D3 o = add(d3(points[i].pos), mul(n, offset));
+        const CpuHit h = cpu_cast(tris, o, w);
+        const double want = h.triangle >= 0 ? 1.0 / h.t : 0.0;
+        hits += h.triangle >= 0;
+        bool is_clean = true;
+        for (int k = 0; k < 16 && is_clean; ++k) {
+          const double ang = k * std::numbers::pi / 4.0, reach = (k < 8 ? 1.0 : 2.0) * texel;
+          D3 shift = add(mul(r, reach * std::cos(ang)), mul(u, reach * std::sin(ang)));
+          shift = add(shift, mul(w, -dot(n, shift) / c));
+          is_clean = cpu_cast(tris, add(o, shift), w).triangle == h.triangle;
+        }
+        const double got = inv[i];
+        // Where the ray leaves the scene, x's texel may still hold a plane it meets
+        // outside its triangle (plane-only, within a texel of an edge): nearer than
+        // nothing, so the radius can only shrink, and within the texels x's lookup sees.
+        const bool same = want > 0.0 ? std::abs(got - want) <= 1e-3 * want
+                                     : got == 0.0 || 1.0 / got <= 2.0 * texel;
+        bad += !same;
+        if (is_clean) {
+          ++clean;
+          if (!same && ++clean_bad <= 5)
+            ADD_FAILURE() << name_of(method) << ": point " << i << " dir (" << w[0] << ", " << w[1]
+                          << ", " << w[2] << "): 1/lambda " << got << ", ray cast " << want;
+        }
+      }
+    }
+    std::printf(
+        "cornell box distances vs ray cast, %s: %d pairs (%d hit), %d clean (%d off), %d off in "
+        "all (%.2f%%)\n",
+        name_of(method), pairs, hits, clean, clean_bad, bad, 100.0 * bad / pairs);
+    EXPECT_GT(hits, pairs / 2);
+    EXPECT_GT(clean, pairs * 7 / 10);
+    EXPECT_EQ(clean_bad, 0);
+    EXPECT_LE(bad, pairs / 100);
+  }
+  EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
+}
+
 // (c) Peeling and lists compute the same sum: on camera gather points of both Cornell
 // scenes (G-buffer, one point per pixel sample), with a smooth lattice, relMSE < 1e-4
 // between them (they are identical but at exact ties). RASTERGI_GATHER_BENCH=1 runs

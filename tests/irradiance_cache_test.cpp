@@ -72,25 +72,26 @@ TEST(IrradianceCache, EveryPointIsServedAndALinearFieldIsOffByAtMostItsSlopeTime
   EXPECT_GT(worst, 0.0f) << "interpolation changed nothing: the check cannot fail";
 }
 
+// The pilot costs P distance-only directions over every point: below D = P the full
+// gather is the cheaper, and the cache stands aside.
+TEST(IrradianceCache, RunsOnlyWhereItCanPay) {
+  IrradianceCacheSettings s;
+  s.pilot_directions = 32;
+  EXPECT_TRUE(cache_runs(s, 32));
+  EXPECT_TRUE(cache_runs(s, 64));
+  EXPECT_TRUE(cache_runs(s, 256));
+  EXPECT_FALSE(cache_runs(s, 31));
+  EXPECT_FALSE(cache_runs(s, 16));
+  s.accuracy = 0.0f;
+  EXPECT_FALSE(cache_runs(s, 256));
+}
+
 // A wall of thickness 1e-3 at x in [0, 1e-3] standing on a floor (z = 0), infinitely
 // tall and long: floor points on either side and points on both faces, light on one
 // side only. Each point's R is what the real pilot measures: the sums of 1 / lambda
 // are exact for the pilot's rotated directions, so its noise (R up to about 5.7 times
 // the distance to the wall) is in. For every accuracy the flag takes and 64 pilot
 // rotations, the dark side stays exactly 0 (at a = 0.6 light crosses: checked).
-// The pilot costs P directions over every point: below D = 2P the full gather is the
-// cheaper, and the cache stands aside.
-TEST(IrradianceCache, RunsOnlyWhereItCanPay) {
-  IrradianceCacheSettings s;
-  s.pilot_directions = 32;
-  EXPECT_TRUE(cache_runs(s, 64));
-  EXPECT_TRUE(cache_runs(s, 256));
-  EXPECT_FALSE(cache_runs(s, 63));
-  EXPECT_FALSE(cache_runs(s, 16));
-  s.accuracy = 0.0f;
-  EXPECT_FALSE(cache_runs(s, 256));
-}
-
 TEST(IrradianceCache, NoRecordServesAcrossAThinWallOrFromItsOtherFace) {
   const float t = 1e-3f;
   std::vector<RgGatherPoint> pts;

@@ -16,9 +16,14 @@
 //     state for the direction;
 //   2 peel shade: add the radiance of the state's triangle, reset the state.
 // Both methods add a direction's contribution to irradiance[i] one direction after the
-// other, so their sums are rounded alike and the batching changes nothing. Its w sums
-// 1 / lambda over the directions whose ray met a surface: the harmonic mean distance to
-// what x sees, which the irradiance cache spaces its records by (irradiance_cache.h).
+// other, so their sums are rounded alike and the batching changes nothing.
+//
+// With `distances` set, each mode measures instead of shading: irradiance[i].w sums
+// 1 / lambda over the directions whose ray met a surface (the harmonic mean distance to
+// what x sees, which the irradiance cache spaces its records by, irradiance_cache.h),
+// from x's own texel alone and without the lattice. The fallback texels and the shading
+// are most of a direction's cost, and a distance needs neither: where x's texel holds
+// no inside hit, its nearest plane-only one is as near as what the ray meets, or nearer.
 
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.glsl"
@@ -61,6 +66,7 @@ layout(push_constant) uniform Push {
   float weight;     // 4 / D: (4 pi / D) * (1 / pi) of albedo / pi
   float offset;     // normal offset of the ray origin, world units
   float texel;      // a texel's width, world units
+  uint distances;   // 1: sum 1 / lambda of x's own texel into w, no shading
 } pc;
 
 const uint kModeLists = 0u;
@@ -241,8 +247,7 @@ void main() {
 
   if (pc.mode == kModeLists) {
     if (counters[0] > pc.capacity) return;  // overflow: the host reruns this batch
-    vec3 e = irradiance[i].rgb;
-    float inv = irradiance[i].w;
+    vec4 e = irradiance[i];
     uint longest = 0u;
     for (uint k = 0u; k < pc.count; ++k) {
       Frame f = frames[pc.first_dir + k];
@@ -254,15 +259,17 @@ void main() {
       float best = uintBitsToFloat(kInfBits), fb = uintBitsToFloat(kInfBits);
       uint best_t = 0u, fb_t = 0u;
       longest = max(longest, walk(t[0], k, p, w, best, best_t));
-      for (int j = 1; j < 4; ++j) walk(t[j], k, p, w, fb, fb_t);
+      if (pc.distances == 0u)
+        for (int j = 1; j < 4; ++j) walk(t[j], k, p, w, fb, fb_t);
       float lambda;
       uint hit = pick(best, best_t, fb, fb_t, lambda);
-      if (hit != 0u) {
-        e += (pc.weight * c) * radiance(hit - 1u, p, w, lambda);
-        inv += 1.0 / lambda;
-      }
+      if (hit == 0u) continue;
+      if (pc.distances != 0u)
+        e.w += 1.0 / lambda;
+      else
+        e.rgb += (pc.weight * c) * radiance(hit - 1u, p, w, lambda);
     }
-    irradiance[i] = vec4(e, inv);
+    irradiance[i] = e;
     if (longest > counters[1]) atomicMax(counters[1], longest);
     return;
   }
@@ -278,7 +285,8 @@ void main() {
     float best = uintBitsToFloat(s.x), fallback = uintBitsToFloat(s.z);
     uint best_t = s.y, fallback_t = s.w;
     merge_layer(t[0], p, w, best, best_t);
-    for (int j = 1; j < 4; ++j) merge_layer(t[j], p, w, fallback, fallback_t);
+    if (pc.distances == 0u)
+      for (int j = 1; j < 4; ++j) merge_layer(t[j], p, w, fallback, fallback_t);
     uvec4 next = uvec4(floatBitsToUint(best), best_t, floatBitsToUint(fallback), fallback_t);
     if (next != s) state[i] = next;
   } else if (pc.mode == kModePeelShade) {
@@ -286,6 +294,10 @@ void main() {
     state[i] = uvec4(kInfBits, 0u, kInfBits, 0u);
     float lambda;
     uint hit = pick(uintBitsToFloat(s.x), s.y, uintBitsToFloat(s.z), s.w, lambda);
-    irradiance[i] += vec4((pc.weight * c) * radiance(hit - 1u, p, w, lambda), 1.0 / lambda);
+    if (hit == 0u) return;
+    if (pc.distances != 0u)
+      irradiance[i].w += 1.0 / lambda;
+    else
+      irradiance[i].rgb += (pc.weight * c) * radiance(hit - 1u, p, w, lambda);
   }
 }

@@ -237,16 +237,28 @@ void FinalGather::make_pipelines() {
   }
 }
 
-std::vector<float> FinalGather::irradiance(const std::vector<RgGatherPoint>& points,
-                                           const std::vector<GatherDirection>& directions,
-                                           const std::function<void(uint32_t, uint32_t)>& progress,
-                                           std::vector<float>* inverse_distances) {
+std::vector<float> FinalGather::irradiance(
+    const std::vector<RgGatherPoint>& points, const std::vector<GatherDirection>& directions,
+    const std::function<void(uint32_t, uint32_t)>& progress) {
+  return run(points, directions, progress, false);
+}
+
+std::vector<float> FinalGather::inverse_distances(
+    const std::vector<RgGatherPoint>& points, const std::vector<GatherDirection>& directions,
+    const std::function<void(uint32_t, uint32_t)>& progress) {
+  return run(points, directions, progress, true);
+}
+
+std::vector<float> FinalGather::run(const std::vector<RgGatherPoint>& points,
+                                    const std::vector<GatherDirection>& directions,
+                                    const std::function<void(uint32_t, uint32_t)>& progress,
+                                    bool distances) {
   device_time_ = {};
   peak_bytes_ = 0;
   layers_ = 0;
   overflows_ = 0;
-  if (inverse_distances) inverse_distances->assign(points.size(), 0.0f);
-  if (points.empty() || directions.empty()) return std::vector<float>(points.size() * 3, 0.0f);
+  if (points.empty() || directions.empty())
+    return std::vector<float>(points.size() * (distances ? 1 : 3), 0.0f);
   const VkDevice device = ctx_.device();
   const VkDeviceSize range = ctx_.properties().limits.maxStorageBufferRange;
   if (directions.size() > range / sizeof(Frame) || directions.size() > UINT32_MAX)
@@ -258,6 +270,7 @@ std::vector<float> FinalGather::irradiance(const std::vector<RgGatherPoint>& poi
 
   Call call;
   call.weight = static_cast<float>(4.0 / static_cast<double>(num_dirs));
+  call.distances = distances;
   call.frames.resize(num_dirs);
   for (uint32_t d = 0; d < num_dirs; ++d) {
     const GatherDirection& g = directions[d];
@@ -344,8 +357,7 @@ std::vector<float> FinalGather::irradiance(const std::vector<RgGatherPoint>& poi
     run_lists(call, num_dirs, progress);
   else
     run_peel(call, num_dirs, progress);
-  if (inverse_distances) *inverse_distances = call.chunks->read_w();
-  return call.chunks->read_rgb();
+  return distances ? call.chunks->read_w() : call.chunks->read_rgb();
 }
 
 }  // namespace rg

@@ -70,13 +70,21 @@ class FinalGather {
   // triangles rasterized into x's texel; where none lies beyond x (within a texel of a
   // concave edge), of those in the three texels next to it (gather_resolve.comp).
   // Uses each point's pos and normal only. `progress`, if set, hears (directions
-  // done, total) after each batch. `inverse_distances`, if set, receives per point the
-  // sum of 1 / lambda over the directions whose ray met a surface (lambda: the distance
-  // from x' to it), for the irradiance cache's spacing (irradiance_cache.h).
+  // done, total) after each batch.
   std::vector<float> irradiance(const std::vector<RgGatherPoint>& points,
                                 const std::vector<GatherDirection>& directions,
-                                const std::function<void(uint32_t, uint32_t)>& progress = nullptr,
-                                std::vector<float>* inverse_distances = nullptr);
+                                const std::function<void(uint32_t, uint32_t)>& progress = nullptr);
+
+  // Per point, the sum over the directions w with n_x.w > 0 of 1 / lambda, lambda the
+  // distance from x' to the nearest surface (either face) among the triangles rasterized
+  // into x's own texel, an inside hit before a plane-only one (0 where none): the
+  // irradiance cache's harmonic mean distance (irradiance_cache.h). The same passes as
+  // irradiance(), but neither the three texels next to x's nor the lattice: about a
+  // tenth of its resolve. Within a texel of an edge it may see the plane beyond the edge
+  // (nearer, so R only shrinks) or what lies behind a silhouette.
+  std::vector<float> inverse_distances(
+      const std::vector<RgGatherPoint>& points, const std::vector<GatherDirection>& directions,
+      const std::function<void(uint32_t, uint32_t)>& progress = nullptr);
 
   // Of the last irradiance(): device time (timestamps, summed over its submissions; -1
   // where the queue has none); the memory the lists (head images + nodes used) or the
@@ -99,6 +107,9 @@ class FinalGather {
 
  private:
   void make_pipelines();
+  std::vector<float> run(const std::vector<RgGatherPoint>& points,
+                         const std::vector<GatherDirection>& directions,
+                         const std::function<void(uint32_t, uint32_t)>& progress, bool distances);
   void run_lists(Call& call, uint32_t num_dirs,
                  const std::function<void(uint32_t, uint32_t)>& progress);
   void run_peel(Call& call, uint32_t num_dirs,

@@ -135,9 +135,17 @@ void FinalGather::raster_pass(VkCommandBuffer cmd, VkPipeline pipeline, VkPipeli
 void FinalGather::resolve(VkCommandBuffer cmd, const Call& call, uint32_t mode, uint32_t first,
                           uint32_t count, uint32_t layer, uint32_t capacity) {
   call.chunks->dispatch(cmd, resolve_, [&](const vk::PointChunk& chunk) {
-    return ResolvePush{
-        mode,     first,         count,       chunk.count,    layer,
-        capacity, settings_.res, call.weight, normal_offset_, 1.0f / texels_per_unit_};
+    return ResolvePush{mode,
+                       first,
+                       count,
+                       chunk.count,
+                       layer,
+                       capacity,
+                       settings_.res,
+                       call.weight,
+                       normal_offset_,
+                       1.0f / texels_per_unit_,
+                       call.distances ? 1u : 0u};
   });
   // The next dispatch reads this one's state and irradiance writes; the next raster
   // pass's clear of the attachments this one read is ordered by the render pass.

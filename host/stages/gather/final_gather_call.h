@@ -27,6 +27,7 @@ static_assert(sizeof(FinalGather::Frame) == 64);
 struct FinalGather::Call {
   std::vector<Frame> frames;
   float weight = 0.0f;
+  bool distances = false;  // FinalGather::inverse_distances(): measure, do not shade
   std::optional<vk::PointChunks> chunks;
   std::vector<vk::Buffer> states;  // peel: per chunk, each point's nearest-so-far
   vk::Buffer frame_buf, nodes;
@@ -52,8 +53,9 @@ static_assert(sizeof(RasterPush) == 80);
 struct ResolvePush {
   uint32_t mode, first_dir, count, num_points, layer, capacity, res;
   float weight, offset, texel;
+  uint32_t distances;
 };
-static_assert(sizeof(ResolvePush) == 40);
+static_assert(sizeof(ResolvePush) == 44);
 
 }  // namespace gather
 }  // namespace rg

@@ -212,7 +212,7 @@ std::vector<float> interpolate_records(const std::vector<RgGatherPoint>& points,
 }
 
 bool cache_runs(const IrradianceCacheSettings& settings, std::size_t directions) {
-  return settings.accuracy > 0.0f && directions >= 2u * std::max(settings.pilot_directions, 1u);
+  return settings.accuracy > 0.0f && directions >= std::max(settings.pilot_directions, 1u);
 }
 
 CachedIrradiance cached_irradiance(FinalGather& gather, const std::vector<RgGatherPoint>& points,
@@ -234,13 +234,10 @@ CachedIrradiance cached_irradiance(FinalGather& gather, const std::vector<RgGath
       gather_directions(std::max(settings.pilot_directions, 1u), seed ^ 0x9e3779b9u);
   const auto pilot_count = static_cast<uint32_t>(pilot.size());
   const auto total = static_cast<uint32_t>(directions.size()) + pilot_count;
-  std::vector<float> inverse;
-  gather.irradiance(
-      points, pilot,
-      [&](uint32_t done, uint32_t) {
+  const std::vector<float> inverse =
+      gather.inverse_distances(points, pilot, [&](uint32_t done, uint32_t) {
         if (progress) progress(done, total);
-      },
-      &inverse);
+      });
   const double pilot_seconds = gather.last_device_seconds();
   c.layers = gather.last_layers();
   c.peak_bytes = gather.last_peak_bytes();

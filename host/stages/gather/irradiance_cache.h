@@ -71,10 +71,11 @@ struct CachedIrradiance {
 void check_cache_accuracy(float accuracy);
 
 // Whether the cache runs for a gather of `directions`: it costs the pilot's P
-// directions over every point plus D over a share f of them, against D over all, so it
-// pays only for D > P / (1 - f). With f up to about a half on the hard scenes, it runs
-// from D = 2P (cornell-box, f = 0.14: 3.1 s against the full gather's 4.0 s at D = 64;
-// at D = 32 the pilot alone costs what the full gather does).
+// distance-only directions over every point (about a third of a shaded direction each:
+// FinalGather::inverse_distances) plus D over a share f of them, against D over all,
+// so it pays for D > P / (3 (1 - f)). With f up to about a half on the hard scenes, it
+// runs from D = P (cornell-box, f = 0.13, gather res 128: final gather 1.5 s against the
+// full gather's 2.1 s at D = 32, and 1.3 s against 1.1 s at D = 16).
 bool cache_runs(const IrradianceCacheSettings& settings, std::size_t directions);
 
 // The final gather through the cache: the pilot over all points, the full gather over
