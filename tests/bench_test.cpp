@@ -23,6 +23,7 @@
 #include "bench/harness/sweep.h"
 #include "host/base/trace.h"
 #include "host/scene/scene_generator.h"
+#include "tests/test_scenes.h"
 
 namespace {
 
@@ -71,10 +72,7 @@ std::vector<std::map<std::string, std::string>> read_csv(const fs::path& path) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("rastergi_bench_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return rg::test::fresh_dir("rastergi_bench_" + name);
 }
 
 TEST(Bench, SummaryIsMedianMinMax) {

@@ -25,10 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("rastergi-cycles-test-" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return test::fresh_dir("rastergi-cycles-test-" + name);
 }
 
 TEST(CyclesPeer, ExportCarriesTheTrianglesMaterialsAndCamera) {

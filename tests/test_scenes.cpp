@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include <array>
 #include <sstream>
@@ -94,6 +95,13 @@ std::string joined(const std::vector<std::string>& lines) {
 
 std::string source_path(const std::string& rel) {
   return std::string(RASTERGI_SOURCE_DIR) + "/" + rel;
+}
+
+std::string fresh_dir(const std::string& name) {
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d.string();
 }
 
 std::array<double, 3> unhidden_emitter_flux(const Scene& s, int height) {

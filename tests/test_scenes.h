@@ -29,6 +29,10 @@ RenderResult render_checked(const Scene& s, const RenderOptions& o);
 // The repository's scene folder, e.g. source_path("scenes/cornell-box").
 std::string source_path(const std::string& rel);
 
+// An empty folder of that name under the system's temporary directory (emptied if it
+// was there), for a test's outputs.
+std::string fresh_dir(const std::string& name);
+
 // Double-precision vectors for the CPU oracles the device tests compare against.
 using D3 = std::array<double, 3>;
 inline D3 sub(D3 a, D3 b) {

@@ -94,6 +94,20 @@ std::vector<SweepConfig> sweep_grid(const std::string& grid, const RenderOptions
     const std::string step = level < 0 ? "/" + std::to_string(1 << -level) : " x2";
     g.push_back({level == 0 ? "defaults" : "all" + step, o});
   }
+  // The cheap steps once more with four times their directions: the irradiance cache
+  // gathers only at its records, so D is the cheapest knob, and at these steps the
+  // indirect error is D's (cornell-box at a quarter: 4x the photons leave the total at
+  // 1.4e-3, 4x D take it to 3.9e-4, for 1.2 s more).
+  for (int level = -4; level <= -2; ++level) {
+    const double f = std::ldexp(1.0, level);
+    RenderOptions o = base;
+    o.photons.global_photons = scaled(base.photons.global_photons, f);
+    o.photons.caustic_photons = scaled(base.photons.caustic_photons, f);
+    o.light_samples = scaled(base.light_samples, f);
+    o.directions = scaled(base.directions, 4.0 * f);
+    o.gather_res = std::max(64u, base.gather_res / 2);
+    g.push_back({"all/" + std::to_string(1 << -level) + " D x4", o});
+  }
   // One knob at a time around the defaults.
   auto add = [&](const std::string& label, auto&& change) {
     RenderOptions o = base;
