@@ -97,7 +97,7 @@ std::vector<SweepConfig> sweep_grid(const std::string& grid, const RenderOptions
   // The cheap steps once more with four times their directions: the irradiance cache
   // gathers only at its records, so D is the cheapest knob, and at these steps the
   // indirect error is D's (cornell-box at a quarter: 4x the photons leave the total at
-  // 1.4e-3, 4x D take it to 3.9e-4, for 1.2 s more).
+  // 1.4e-3, 4x D take it to 3.9e-4, for 1.5 s more).
   for (int level = -4; level <= -2; ++level) {
     const double f = std::ldexp(1.0, level);
     RenderOptions o = base;
