@@ -272,6 +272,23 @@ TEST(FinalGather, FurnaceGivesAlbedoTimesIrradiance) {
   EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
 }
 
+// Whether the 16 rays parallel to o + t w, shifted by one and by two texels around it
+// (8 each, started as far above x's plane, normal n, as o is), all meet the triangle
+// the centre ray meets (or all miss): no silhouette or edge within the two texels that
+// x's texel and the fallback texels next to it reach (gather_resolve.comp).
+bool clean_pair(const std::vector<RgTriangle>& tris, D3 o, D3 w, D3 n, double texel, int triangle) {
+  const D3 helper = std::abs(w[0]) < 0.9 ? D3{1, 0, 0} : D3{0, 1, 0};
+  const D3 r = normalized(cross(w, helper)), u = cross(w, r);
+  const double c = dot(n, w);
+  for (int k = 0; k < 16; ++k) {
+    const double ang = k * std::numbers::pi / 4.0, reach = (k < 8 ? 1.0 : 2.0) * texel;
+    D3 shift = add(mul(r, reach * std::cos(ang)), mul(u, reach * std::sin(ang)));
+    shift = add(shift, mul(w, -dot(n, shift) / c));  // as far above x's plane as x' is
+    if (cpu_cast(tris, add(o, shift), w).triangle != triangle) return false;
+  }
+  return true;
+}
+
 // (b) The Cornell box against CPU ray casting, one direction at a time so every
 // (point, direction) pair is compared: 200 points on its surfaces, 64 directions, a
 // smooth lattice. The reference casts from the same origin x' = x + offset n (the
@@ -302,9 +319,6 @@ TEST(FinalGather, MatchesCpuRayCastOnCornellBox) {
     for (const GatherDirection& g : dirs) {
       const std::vector<float> e = gather.irradiance(points, {g});
       const D3 w = normalized(d3(g.dir));
-      // The view's plane, as final_gather.cpp builds it (any basis will do here).
-      const D3 helper = std::abs(w[0]) < 0.9 ? D3{1, 0, 0} : D3{0, 1, 0};
-      const D3 r = normalized(cross(w, helper)), u = cross(w, r);
       for (std::size_t i = 0; i < points.size(); ++i) {
         const D3 n = d3(points[i].normal);
         const double c = dot(n, w);
@@ -321,13 +335,7 @@ TEST(FinalGather, MatchesCpuRayCastOnCornellBox) {
                    lattice.at(h.triangle, static_cast<float>(h.b1), static_cast<float>(h.b2)).x;
         }
         lit += want > 0.0;
-        bool is_clean = true;
-        for (int k = 0; k < 16 && is_clean; ++k) {
-          const double ang = k * std::numbers::pi / 4.0, reach = (k < 8 ? 1.0 : 2.0) * texel;
-          D3 shift = add(mul(r, reach * std::cos(ang)), mul(u, reach * std::sin(ang)));
-          shift = add(shift, mul(w, -dot(n, shift) / c));  // as far above x's plane as x' is
-          is_clean = cpu_cast(tris, add(o, shift), w).triangle == h.triangle;
-        }
+        const bool is_clean = clean_pair(tris, o, w, n, texel, h.triangle);
         const double got = e[3 * i];
         const double err = std::abs(got - want) / std::max(want, 1e-3);
         sum_gpu[i] += got;
@@ -384,8 +392,6 @@ TEST(FinalGather, InverseDistancesMatchCpuRayCastOnCornellBox) {
       const std::vector<float> inv = gather.inverse_distances(points, {g});
       ASSERT_EQ(inv.size(), points.size());
       const D3 w = normalized(d3(g.dir));
-      const D3 helper = std::abs(w[0]) < 0.9 ? D3{1, 0, 0} : D3{0, 1, 0};
-      const D3 r = normalized(cross(w, helper)), u = cross(w, r);
       for (std::size_t i = 0; i < points.size(); ++i) {
         const D3 n = d3(points[i].normal);
         const double c = dot(n, w);
@@ -398,13 +404,7 @@ TEST(FinalGather, InverseDistancesMatchCpuRayCastOnCornellBox) {
         const CpuHit h = cpu_cast(tris, o, w);
         const double want = h.triangle >= 0 ? 1.0 / h.t : 0.0;
         hits += h.triangle >= 0;
-        bool is_clean = true;
-        for (int k = 0; k < 16 && is_clean; ++k) {
-          const double ang = k * std::numbers::pi / 4.0, reach = (k < 8 ? 1.0 : 2.0) * texel;
-          D3 shift = add(mul(r, reach * std::cos(ang)), mul(u, reach * std::sin(ang)));
-          shift = add(shift, mul(w, -dot(n, shift) / c));
-          is_clean = cpu_cast(tris, add(o, shift), w).triangle == h.triangle;
-        }
+        const bool is_clean = clean_pair(tris, o, w, n, texel, h.triangle);
         const double got = inv[i];
         // Where the ray leaves the scene, x's texel may still hold a plane it meets
         // outside its triangle (plane-only, within a texel of an edge): nearer than
