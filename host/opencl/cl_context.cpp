@@ -213,7 +213,8 @@ double ClContext::run(const ClKernel& k, std::size_t global) const {
   // a second each) and caches a work-group function for every local size it picks: each
   // new image size or photon count paid it anew. A fixed local size for all but the
   // last global % local items, and 1 for those (at an offset: every kernel reads its
-  // item from get_global_id alone), keeps it to two functions a kernel, ever.
+  // item from get_global_id alone), keeps it to a few functions a kernel, ever (PoCL
+  // also keys them by whether there is an offset and by the grid's size class).
   std::size_t group = 0;
   CL_CHECK(clGetKernelWorkGroupInfo(k.get(), device_, CL_KERNEL_WORK_GROUP_SIZE, sizeof group,
                                     &group, nullptr));

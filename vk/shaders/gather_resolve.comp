@@ -22,8 +22,9 @@
 // 1 / lambda over the directions whose ray met a surface (the harmonic mean distance to
 // what x sees, which the irradiance cache spaces its records by, irradiance_cache.h),
 // from x's own texel alone and without the lattice. The fallback texels and the shading
-// are most of a direction's cost, and a distance needs neither: where x's texel holds
-// no inside hit, its nearest plane-only one is as near as what the ray meets, or nearer.
+// are most of a direction's cost, and a spacing needs neither: only within a texel of an
+// edge or silhouette can x's texel miss what the ray meets, or give a plane-only hit
+// for it (FinalGather.InverseDistancesMatchCpuRayCastOnCornellBox bounds how often).
 
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.glsl"

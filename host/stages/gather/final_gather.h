@@ -80,8 +80,9 @@ class FinalGather {
   // into x's own texel, an inside hit before a plane-only one (0 where none): the
   // irradiance cache's harmonic mean distance (irradiance_cache.h). The same passes as
   // irradiance(), but neither the three texels next to x's nor the lattice: about a
-  // tenth of its resolve. Within a texel of an edge it may see the plane beyond the edge
-  // (nearer, so R only shrinks) or what lies behind a silhouette.
+  // third of its cost a direction (cornell-box). Within a texel of an edge it may meet
+  // a plane beside the triangle, or what lies behind a silhouette, instead of what the
+  // ray meets.
   std::vector<float> inverse_distances(
       const std::vector<RgGatherPoint>& points, const std::vector<GatherDirection>& directions,
       const std::function<void(uint32_t, uint32_t)>& progress = nullptr);
