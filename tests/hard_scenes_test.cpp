@@ -205,9 +205,11 @@ TEST(HardScene, FlippedWallMatchesReference) {
 
 // A million-triangle mesh (the Cornell box with a 1M-triangle sphere) renders in bounded
 // memory, and to the image of the same room with a 10k-triangle sphere (at 64x64 the two
-// spheres differ by less than a pixel; measured relMSE 6.2e-5 between them, photon noise
-// mostly, and peak RSS 1316 MiB). ctest runs each test in a process of its own, so the
-// peak resident set is this test's.
+// spheres differ by less than a pixel; measured relMSE 4.9e-5 between them, photon noise
+// mostly, and peak RSS 1057 MiB). ctest runs each test in a process of its own, so the
+// peak resident set is this test's. The sphere's triangles are finer than the lattice
+// spacing, so they share their corners' estimates (irradiance on the model: 17.7 s here,
+// 85 s when each triangle had three of its own).
 TEST(HardScene, MillionTriangleMeshRendersInBoundedMemory) {
   RenderOptions o;
   o.width = o.height = 64;
@@ -225,7 +227,7 @@ TEST(HardScene, MillionTriangleMeshRendersInBoundedMemory) {
     std::printf("  %-32s %8.3f s host %8.3f s device\n", st.name.c_str(), st.host_seconds,
                 st.device_seconds);
   EXPECT_LT(e, 2e-4);
-  EXPECT_LT(peak_mib, 2048.0);  // about 1.5x the measured peak
+  EXPECT_LT(peak_mib, 1600.0);  // about 1.5x the measured peak
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "host/opencl/cl_scene.h"
 #include "host/scene/bvh.h"
 #include "host/scene/kd_tree.h"
+#include "host/scene/scene_generator.h"
 #include "host/stages/photons/irradiance_lattice.h"
 #include "host/stages/photons/photon_density.h"
 #include "host/stages/photons/photon_map.h"
@@ -30,8 +31,8 @@ struct FurnaceStats {
   double mean = 0.0, sd = 0.0, max_dev = 0.0, edge_mean = 0.0;
 };
 
-FurnaceStats furnace_irradiance(const DensitySettings& d, unsigned photons, float spacing) {
-  Scene s = furnace_box("newmtl wall\nKd 0.5 0.5 0.5\nKe 0.5 0.5 0.5\n");
+IrradianceLattice furnace_lattice(const Scene& s, const DensitySettings& d, unsigned photons,
+                                  float spacing) {
   ClContext cl;
   ClScene cs(cl, s);
   PhotonStageSettings ps;
@@ -42,7 +43,12 @@ FurnaceStats furnace_irradiance(const DensitySettings& d, unsigned photons, floa
   LatticeSettings ls;
   ls.spacing = spacing;
   ls.inset = kInsetRayEpsilons * cs.arrays.ray_epsilon;  // as the renderer's
-  IrradianceLattice L = precompute_irradiance(s, dens, m.global.size(), d, ls);
+  return precompute_irradiance(s, dens, m.global.size(), d, ls);
+}
+
+FurnaceStats furnace_irradiance(const DensitySettings& d, unsigned photons, float spacing) {
+  const Scene s = furnace_box("newmtl wall\nKd 0.5 0.5 0.5\nKe 0.5 0.5 0.5\n");
+  const IrradianceLattice L = furnace_lattice(s, d, photons, spacing);
   FurnaceStats st;
   double sum = 0.0, sum2 = 0.0, edge_sum = 0.0;
   for (std::size_t t = 0; t < s.triangles.size(); ++t) {
@@ -108,6 +114,47 @@ TEST(Photons, FurnaceIrradianceWithinTwoPercentEverywhere) {
   ASSERT_GT(st.n, 2000u);
   EXPECT_LT(st.max_dev, 0.02);
   EXPECT_NEAR(st.mean, 1.0, 0.003);
+}
+
+// A finely tessellated sphere in the furnace reads pi too (it sees only the walls, of
+// radiance 1). Its triangles are shorter than the spacing, so the lattice keeps their
+// corners only, and those are shared: one estimate per vertex, where each triangle
+// used to have three of its own (a 1M-triangle sphere spent 85 s on them).
+TEST(Photons, FurnaceIrradianceOnAFineSphereFromSharedCorners) {
+  Scene s = furnace_box("newmtl wall\nKd 0.5 0.5 0.5\nKe 0.5 0.5 0.5\n");
+  const std::size_t walls = s.triangles.size();
+  s.object_names.push_back("sphere");
+  add_uv_sphere(s, {0.0, 0.0, 0.0}, 0.5, 20000, s.tri_material[0],
+                static_cast<int>(s.object_names.size()) - 1);
+  const std::size_t sphere_tris = s.triangles.size() - walls;
+  DensitySettings d;
+  d.k = 100;
+  d.max_radius = 0.5f;
+  const IrradianceLattice L = furnace_lattice(s, d, 1000000, 0.05f);
+  std::size_t wall_samples = 0;
+  for (std::size_t t = 0; t < walls; ++t)
+    wall_samples += (L.tri_level[t] + 1) * (L.tri_level[t] + 2) / 2;
+  double sum = 0.0, sum2 = 0.0;
+  std::size_t n = 0;
+  for (std::size_t t = walls; t < s.triangles.size(); ++t) {
+    ASSERT_EQ(L.tri_level[t], 1u) << t;
+    for (std::size_t k = 0; k < 3; ++k, ++n) {
+      const double e = L.irradiance[3 * (L.tri_first[t] + k)] / std::numbers::pi;
+      sum += e;
+      sum2 += e * e;
+    }
+  }
+  const double mean = sum / double(n),
+               sd = std::sqrt(std::max(0.0, sum2 / double(n) - mean * mean));
+  const double per_tri = double(L.estimates - wall_samples) / double(sphere_tris);
+  std::printf("fine sphere: %zu triangles, %.3f estimates a triangle; E/pi mean %.4f, sd %.4f\n",
+              sphere_tris, per_tri, mean, sd);
+  // A closed mesh has V = T/2 + 2 vertices; the UV sphere's seam adds its 2n copies.
+  EXPECT_GT(per_tri, 0.49);
+  EXPECT_LT(per_tri, 0.52);
+  EXPECT_NEAR(mean, 1.0, 0.01);  // ~10k estimates of 10% noise, neighbours correlated
+  EXPECT_GT(sd, 0.07);           // k-NN noise, as on the walls
+  EXPECT_LT(sd, 0.13);
 }
 
 }  // namespace

@@ -40,10 +40,11 @@ void print_stage(const PhotonStage& st) {
   else
     std::printf("caustic map: none (the scene has no mirror or glass)\n");
   std::printf(
-      "irradiance on the model: %zu samples (spacing %.3g), k = %u: %.3f s (%.2f M "
-      "queries/s)\n",
-      st.lattice.samples(), st.lattice.spacing, st.global_density.k, st.lattice.seconds,
-      static_cast<double>(st.lattice.samples()) / std::max(st.lattice.seconds, 1e-9) / 1e6);
+      "irradiance on the model: %zu samples from %zu estimates (spacing %.3g), k = %u: %.3f s "
+      "(%.2f M estimates/s)\n",
+      st.lattice.samples(), st.lattice.estimates, st.lattice.spacing, st.global_density.k,
+      st.lattice.seconds,
+      static_cast<double>(st.lattice.estimates) / std::max(st.lattice.seconds, 1e-9) / 1e6);
 }
 
 int run_photons(const PhotonArgs& a, const Common& c) {

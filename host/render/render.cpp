@@ -196,6 +196,7 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   clock.begin("irradiance on the model");
   precompute_lattice(cl, cs, scene, ps, photons);
   r.irradiance_samples = photons.lattice.samples();
+  r.irradiance_estimates = photons.lattice.estimates;
   r.irradiance_spacing = photons.lattice.spacing;
   clock.end(photons.lattice.seconds);
 
@@ -291,6 +292,7 @@ void write_render(const std::string& dir, const Scene& scene, const RenderResult
                   {"irradiance_count", o.photons.irradiance_count},
                   {"irradiance_spacing", o.photons.lattice_spacing}};
   j["irradiance_samples"] = r.irradiance_samples;
+  j["irradiance_estimates"] = r.irradiance_estimates;
   j["irradiance_lattice_spacing"] = r.irradiance_spacing;
   j["final_gather"] = {
       {"method", gather_method_name(o.gather_method)},

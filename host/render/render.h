@@ -59,7 +59,8 @@ struct RenderResult {
   std::vector<std::uint8_t> aa_mask;      // the pixels selective AA gave extra samples
   Aovs aovs;                              // albedo, normal, depth of the first hits
   double overlap_seconds = 0.0;           // wall time from the caustics' start to both finishing
-  std::size_t global_photons = 0, caustic_photons = 0, irradiance_samples = 0;
+  std::size_t global_photons = 0, caustic_photons = 0, irradiance_samples = 0,
+              irradiance_estimates = 0;
   float irradiance_spacing = 0.0f;  // the lattice's, as used (the option's 0: derived)
   std::uint32_t gather_layers = 0;
   std::size_t gather_records = 0;  // points the final gather ran for (all of them without cache)

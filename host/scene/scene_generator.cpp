@@ -9,22 +9,11 @@
 
 namespace rg {
 
-Scene tessellated_room(unsigned sphere_triangles) {
-  Scene s = load_default_scene();
-  const auto white = std::find(s.material_names.begin(), s.material_names.end(), "white");
-  if (white == s.material_names.end()) throw Error("the embedded Cornell box has no 'white'");
-  const int mat = static_cast<int>(s.materials.size());
-  s.materials.push_back(s.materials[white - s.material_names.begin()]);
-  s.material_names.push_back("sphere");
-  const int obj = static_cast<int>(s.object_names.size());
-  s.object_names.push_back("sphere");
-
+void add_uv_sphere(Scene& s, const glm::dvec3& centre, double radius, unsigned triangles,
+                   int material, int object) {
   // n rings by 2n segments: 4n^2 - 4n triangles once the poles' slivers are dropped.
   const unsigned n = std::max(
-      2u,
-      static_cast<unsigned>(std::lround(0.5 + 0.5 * std::sqrt(1.0 + double(sphere_triangles)))));
-  const glm::dvec3 centre(420.0, 80.0, 130.0);
-  const double radius = 75.0;
+      2u, static_cast<unsigned>(std::lround(0.5 + 0.5 * std::sqrt(1.0 + double(triangles)))));
   auto point = [&](unsigned i, unsigned j) {
     const double theta = std::numbers::pi * i / n, phi = std::numbers::pi * j / n;
     return centre + radius * glm::dvec3(std::sin(theta) * std::cos(phi), std::cos(theta),
@@ -41,8 +30,8 @@ Scene tessellated_room(unsigned sphere_triangles) {
       t.v2[k] = static_cast<float>(c[k]);
     }
     s.triangles.push_back(t);
-    s.tri_material.push_back(mat);
-    s.tri_object.push_back(obj);
+    s.tri_material.push_back(material);
+    s.tri_object.push_back(object);
   };
   s.triangles.reserve(s.triangles.size() + 4ull * n * n);
   for (unsigned i = 0; i < n; ++i)
@@ -52,6 +41,19 @@ Scene tessellated_room(unsigned sphere_triangles) {
       add(p00, p10, p11);
       add(p00, p11, p01);
     }
+}
+
+Scene tessellated_room(unsigned sphere_triangles) {
+  Scene s = load_default_scene();
+  const auto white = std::find(s.material_names.begin(), s.material_names.end(), "white");
+  if (white == s.material_names.end()) throw Error("the embedded Cornell box has no 'white'");
+  const int mat = static_cast<int>(s.materials.size());
+  s.materials.push_back(s.materials[white - s.material_names.begin()]);
+  s.material_names.push_back("sphere");
+  const int obj = static_cast<int>(s.object_names.size());
+  s.object_names.push_back("sphere");
+
+  add_uv_sphere(s, {420.0, 80.0, 130.0}, 75.0, sphere_triangles, mat, obj);
   s.name = "cornell-sphere-" + std::to_string(s.triangles.size());
   s.source = "<generated>/" + s.name;
   return s;

@@ -12,4 +12,11 @@ namespace rg {
 // counter-clockwise seen from outside.
 Scene tessellated_room(unsigned sphere_triangles);
 
+// Appends a UV sphere of about `triangles` triangles (at least 8), wound
+// counter-clockwise seen from outside, with the given material and object indices.
+// Its vertices are shared bit for bit by the triangles that meet there, but on the seam
+// (phi = 0 and 2 pi round differently).
+void add_uv_sphere(Scene& s, const glm::dvec3& centre, double radius, unsigned triangles,
+                   int material, int object);
+
 }  // namespace rg

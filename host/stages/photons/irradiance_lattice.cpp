@@ -2,7 +2,10 @@
 #include "host/stages/photons/irradiance_lattice.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
+#include <unordered_map>
 
 #include "host/base/error.h"
 
@@ -74,53 +77,125 @@ IrradianceLattice precompute_irradiance(const Scene& scene, const PhotonDensity&
     total += lattice_size(n) * (!back_lit.empty() && back_lit[t] ? 2 : 1);
   }
   const std::uint64_t limit =
-      std::min<std::uint64_t>(0xfffffffeu, settings.max_samples ? settings.max_samples : ~0ull);
+      std::min<std::uint64_t>(0x7ffffffeu, settings.max_samples ? settings.max_samples : ~0ull);
   if (total > limit)
     throw Error("the irradiance lattice would hold " + std::to_string(total) +
                 " samples at spacing " + std::to_string(L.spacing) + " (at most " +
                 std::to_string(limit) + " fit" +
                 (settings.max_samples ? " one storage buffer of the Vulkan device" : "") +
                 "); use a coarser --irradiance-spacing or fewer --photons");
-  std::vector<RgQuery> queries;
-  queries.reserve(total);
-  for (std::size_t t = 0; t < nt; ++t) {
-    L.tri_first[t] = static_cast<rg_u32>(queries.size());
-    const std::size_t n = L.tri_level[t];
-    if (n == 0) continue;
-    const RgTriangle& tr = scene.triangles[t];
-    const glm::vec3 v0 = vec(tr.v0), e1 = vec(tr.v1) - v0, e2 = vec(tr.v2) - v0;
-    const glm::vec3 nrm = glm::normalize(glm::cross(e1, e2));
-    const glm::vec3 centroid = v0 + (e1 + e2) / 3.0f;
-    for (std::size_t i = 0; i <= n; ++i)
-      for (std::size_t j = 0; j + i <= n; ++j) {
-        const float fn = static_cast<float>(n);
-        glm::vec3 p = v0 + (static_cast<float>(i) / fn) * e1 + (static_cast<float>(j) / fn) * e2;
-        if (settings.inset > 0.0f && (i == 0 || j == 0 || i + j == n)) {
-          const glm::vec3 to_c = centroid - p;
-          const float d = glm::length(to_c);
-          if (d > 0.0f) p += std::min(settings.inset, 0.25f * d) / d * to_c;
-        }
-        RgQuery q{};
-        for (int k = 0; k < 3; ++k) {
-          q.pos[k] = p[k];
-          q.normal[k] = nrm[k];
-        }
-        queries.push_back(q);
-      }
-  }
-  // Back faces after all front ones, so the front layout is the same with or without.
-  for (std::size_t t = 0; t < nt; ++t) {
-    if (back_lit.empty() || !back_lit[t] || L.tri_level[t] == 0) continue;
-    const std::size_t first = L.tri_first[t], count = lattice_size(L.tri_level[t]);
-    L.tri_back_first[t] = static_cast<rg_u32>(queries.size());
-    for (std::size_t k = 0; k < count; ++k) {
-      RgQuery q = queries[first + k];
-      for (float& c : q.normal) c = -c;
-      queries.push_back(q);
+  // `slot` maps each lattice sample to the density estimate it takes its value from.
+  // Triangles at level 1 (no longer than the spacing) have only their corners, and a
+  // mesh of them, such as a finely tessellated sphere, would spend 3 estimates a
+  // triangle on samples closer together than the estimate can tell apart. Their corners
+  // are shared instead, by every level-1 triangle meeting at that vertex (bit-identical
+  // position) and facing within kShareCos of the first: one estimate per vertex, about
+  // T/2 for a closed mesh, and an irradiance continuous across its triangles. A shared
+  // sample's normal is the mean of its faces', and it is inset toward the mean of their
+  // centroids, in its tangent plane: on an open edge or a crease that points into the
+  // surface as before; at a vertex inside a smooth fan the centroids surround it and it
+  // hardly moves, as no edge is there to step off. (Unprojected, the mean centroid lies
+  // below a convex vertex, and a sample moved toward it would sit inside the solid,
+  // where the visibility star's rays meet its faces from behind.)
+  constexpr float kShareCos = 0.98f;  // about 11 degrees
+  constexpr rg_u32 kShared = 0x80000000u;
+  struct Corner {
+    glm::vec3 vertex, seed, normal_sum{0.0f}, centroid_sum{0.0f};
+    float count = 0.0f;
+    rg_u32 next = ~0u;  // the next group at the same vertex
+  };
+  struct KeyHash {
+    std::size_t operator()(const std::array<std::uint32_t, 3>& k) const {
+      return (std::size_t(k[0]) * 73856093u) ^ (std::size_t(k[1]) * 19349663u) ^
+             (std::size_t(k[2]) * 83492791u);
     }
+  };
+  std::vector<Corner> corners;
+  std::unordered_map<std::array<std::uint32_t, 3>, rg_u32, KeyHash> first_corner;
+  auto corner = [&](const glm::vec3& v, const glm::vec3& nrm, const glm::vec3& centroid) {
+    std::array<std::uint32_t, 3> key;
+    std::memcpy(key.data(), &v[0], sizeof key);
+    auto [it, fresh] = first_corner.try_emplace(key, static_cast<rg_u32>(corners.size()));
+    rg_u32 g = it->second, last = ~0u;
+    if (!fresh)
+      for (; g != ~0u && glm::dot(corners[g].seed, nrm) < kShareCos; g = corners[g].next) last = g;
+    if (fresh || g == ~0u) {
+      g = static_cast<rg_u32>(corners.size());
+      if (last != ~0u) corners[last].next = g;
+      Corner c;
+      c.vertex = v;
+      c.seed = nrm;
+      corners.push_back(c);
+    }
+    corners[g].normal_sum += nrm;
+    corners[g].centroid_sum += centroid;
+    corners[g].count += 1.0f;
+    return g | kShared;
+  };
+  std::vector<RgQuery> queries;
+  std::vector<rg_u32> slot;
+  slot.reserve(total);
+  auto query = [](const glm::vec3& p, const glm::vec3& nrm) {
+    RgQuery q{};
+    for (int k = 0; k < 3; ++k) {
+      q.pos[k] = p[k];
+      q.normal[k] = nrm[k];
+    }
+    return q;
+  };
+  auto inset = [&](glm::vec3 p, const glm::vec3& centroid) {
+    const glm::vec3 to_c = centroid - p;
+    const float d = glm::length(to_c);
+    if (settings.inset > 0.0f && d > 0.0f) p += std::min(settings.inset, 0.25f * d) / d * to_c;
+    return p;
+  };
+  // Front faces first, then the back faces, so the front layout is the same with or
+  // without them; the back faces' corners are grouped apart (their normals are flipped).
+  for (int side = 0; side < 2; ++side) {
+    const std::size_t first_group = corners.size();
+    first_corner.clear();
+    for (std::size_t t = 0; t < nt; ++t) {
+      const std::size_t n = L.tri_level[t];
+      if (n == 0 || (side == 1 && (back_lit.empty() || !back_lit[t]))) continue;
+      (side == 0 ? L.tri_first[t] : L.tri_back_first[t]) = static_cast<rg_u32>(slot.size());
+      const RgTriangle& tr = scene.triangles[t];
+      const glm::vec3 v0 = vec(tr.v0), e1 = vec(tr.v1) - v0, e2 = vec(tr.v2) - v0;
+      const glm::vec3 nrm = (side == 0 ? 1.0f : -1.0f) * glm::normalize(glm::cross(e1, e2));
+      const glm::vec3 centroid = v0 + (e1 + e2) / 3.0f;
+      // A degenerate triangle's normal is NaN, and would poison the corners it shared.
+      if (n == 1 && std::isfinite(nrm.x + nrm.y + nrm.z)) {
+        // corners (0,0), (0,1), (1,0) in lattice order
+        for (const glm::vec3& v : {v0, vec(tr.v2), vec(tr.v1)})
+          slot.push_back(corner(v, nrm, centroid));
+        continue;
+      }
+      for (std::size_t i = 0; i <= n; ++i)
+        for (std::size_t j = 0; j + i <= n; ++j) {
+          const float fn = static_cast<float>(n);
+          const glm::vec3 p =
+              v0 + (static_cast<float>(i) / fn) * e1 + (static_cast<float>(j) / fn) * e2;
+          slot.push_back(static_cast<rg_u32>(queries.size()));
+          queries.push_back(query(i == 0 || j == 0 || i + j == n ? inset(p, centroid) : p, nrm));
+        }
+    }
+    // This side's shared corners as estimates of their own, after its other samples.
+    const rg_u32 base = static_cast<rg_u32>(queries.size()) - static_cast<rg_u32>(first_group);
+    for (std::size_t g = first_group; g < corners.size(); ++g) {
+      const Corner& c = corners[g];
+      const glm::vec3 nrm = glm::normalize(c.normal_sum);
+      glm::vec3 to_c = c.centroid_sum / c.count - c.vertex;
+      to_c -= glm::dot(to_c, nrm) * nrm;
+      queries.push_back(query(inset(c.vertex, c.vertex + to_c), nrm));
+    }
+    for (rg_u32& s : slot)
+      if ((s & kShared) && (s & ~kShared) >= first_group) s = (s & ~kShared) + base;
   }
+  L.estimates = queries.size();
   DensityResult r = global_map.estimate(queries, density);
-  L.irradiance = std::move(r.irradiance);
+  L.irradiance.resize(3 * slot.size());
+  for (std::size_t k = 0; k < slot.size(); ++k)
+    for (int c = 0; c < 3; ++c)
+      L.irradiance[3 * k + c] = r.irradiance[3 * std::size_t(slot[k]) + c];
   L.seconds = r.kernel_seconds;
   return L;
 }

@@ -29,6 +29,8 @@ struct IrradianceLattice {
   static constexpr rg_u32 kNoBack = RG_NO_LATTICE;
   std::vector<float> irradiance;  // RGB per sample
   std::size_t samples() const { return irradiance.size() / 3; }
+  // Density estimates run: fewer than samples() where level-1 triangles share corners.
+  std::size_t estimates = 0;
   double seconds = 0.0;  // density kernel device time
 
   // E at barycentrics (b1, b2) of scene triangle `tri` (b0 = 1 - b1 - b2), on its front
