@@ -32,7 +32,7 @@ struct FurnaceStats {
 };
 
 IrradianceLattice furnace_lattice(const Scene& s, const DensitySettings& d, unsigned photons,
-                                  float spacing) {
+                                  LatticeSettings ls) {
   ClContext cl;
   ClScene cs(cl, s);
   PhotonStageSettings ps;
@@ -40,15 +40,15 @@ IrradianceLattice furnace_lattice(const Scene& s, const DensitySettings& d, unsi
   PhotonMaps m = trace_photon_maps(cl, cs, s, ps, 1);
   const DensityGeometry geo = density_geometry(s, cs.arrays);
   PhotonDensity dens(cl, m.global, &geo);
-  LatticeSettings ls;
-  ls.spacing = spacing;
   ls.inset = kInsetRayEpsilons * cs.arrays.ray_epsilon;  // as the renderer's
   return precompute_irradiance(s, dens, m.global.size(), d, ls);
 }
 
 FurnaceStats furnace_irradiance(const DensitySettings& d, unsigned photons, float spacing) {
   const Scene s = furnace_box("newmtl wall\nKd 0.5 0.5 0.5\nKe 0.5 0.5 0.5\n");
-  const IrradianceLattice L = furnace_lattice(s, d, photons, spacing);
+  LatticeSettings ls;
+  ls.spacing = spacing;
+  const IrradianceLattice L = furnace_lattice(s, d, photons, ls);
   FurnaceStats st;
   double sum = 0.0, sum2 = 0.0, edge_sum = 0.0;
   for (std::size_t t = 0; t < s.triangles.size(); ++t) {
@@ -130,7 +130,9 @@ TEST(Photons, FurnaceIrradianceOnAFineSphereFromSharedCorners) {
   DensitySettings d;
   d.k = 100;
   d.max_radius = 0.5f;
-  const IrradianceLattice L = furnace_lattice(s, d, 1000000, 0.05f);
+  LatticeSettings ls;
+  ls.spacing = 0.05f;
+  const IrradianceLattice L = furnace_lattice(s, d, 1000000, ls);
   std::size_t wall_samples = 0;
   for (std::size_t t = 0; t < walls; ++t)
     wall_samples += (L.tri_level[t] + 1) * (L.tri_level[t] + 2) / 2;
@@ -155,6 +157,40 @@ TEST(Photons, FurnaceIrradianceOnAFineSphereFromSharedCorners) {
   EXPECT_NEAR(mean, 1.0, 0.01);  // ~10k estimates of 10% noise, neighbours correlated
   EXPECT_GT(sd, 0.07);           // k-NN noise, as on the walls
   EXPECT_LT(sd, 0.13);
+}
+
+// Where the spacing's floor binds (the render's: a quarter of a pixel's footprint), the
+// lattice is coarser than the photon count alone would make it, and each estimate widens
+// to use the photons its larger share of the surface holds: the samples fall by the
+// area ratio and so does the variance (a k-NN estimate would keep its 10% noise).
+TEST(Photons, FurnaceLatticeAtItsSpacingFloorUsesEveryPhoton) {
+  const Scene s = furnace_box("newmtl wall\nKd 0.5 0.5 0.5\nKe 0.5 0.5 0.5\n");
+  DensitySettings d;
+  d.k = 100;
+  d.max_radius = 0.5f;
+  LatticeSettings ls;
+  ls.photons_per_sample = 25.0f;  // the render's, for k = 100
+  const IrradianceLattice natural = furnace_lattice(s, d, 1000000, ls);
+  ls.min_spacing = 4.0f * natural.spacing;
+  const IrradianceLattice L = furnace_lattice(s, d, 1000000, ls);
+  double sum = 0.0, sum2 = 0.0;
+  for (std::size_t i = 0; i < L.samples(); ++i) {
+    const double e = L.irradiance[3 * i] / std::numbers::pi;
+    sum += e;
+    sum2 += e * e;
+  }
+  const double n = double(L.samples()), mean = sum / n;
+  const double sd = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
+  std::printf("spacing %.4f -> %.4f, samples %zu -> %zu, range count %u: E/pi mean %.4f, sd %.4f\n",
+              natural.spacing, L.spacing, natural.samples(), L.samples(), L.range_count, mean, sd);
+  EXPECT_EQ(natural.range_count, 0u);
+  EXPECT_FLOAT_EQ(L.spacing, ls.min_spacing);
+  EXPECT_EQ(L.range_count, 1600u);  // 16 x k
+  EXPECT_LT(L.samples(), natural.samples() / 10);
+  EXPECT_NEAR(mean, 1.0, 0.005);
+  // Poisson noise of 1600 photons is 2.5%; below 4% the estimates are wider than k-NN.
+  EXPECT_GT(sd, 0.015);
+  EXPECT_LT(sd, 0.04);
 }
 
 }  // namespace

@@ -64,6 +64,29 @@ TEST(Photons, SameSeedSameMapsBitForBit) {
                            std::min(a.global.size(), c.global.size()) * sizeof(RgPhoton)));
 }
 
+// The trace runs in batches (a buffer each, so its memory does not grow with the photon
+// count); the batches' items keep their ids, so the maps do not depend on the split,
+// the back-lit triangles included.
+TEST(Photons, TraceBatchesGiveTheMapsOfOneLaunch) {
+  Scene s = load_scene(test::source_path("scenes/cornell-caustics"));
+  ClContext cl;
+  ClScene cs(cl, s);
+  PhotonStageSettings ps;
+  ps.global_photons = 50000;
+  ps.caustic_photons = 50000;
+  const PhotonMaps one = trace_photon_maps(cl, cs, s, ps, 1);
+  ps.trace_batch = 7777;  // 7 batches and a part, none a multiple of the work-group
+  const PhotonMaps split = trace_photon_maps(cl, cs, s, ps, 1);
+  EXPECT_EQ(split.global_stats.tries, 7);  // one try a batch: none overflowed
+  ASSERT_EQ(one.global.size(), split.global.size());
+  ASSERT_EQ(one.caustic.size(), split.caustic.size());
+  EXPECT_EQ(
+      0, std::memcmp(one.global.data(), split.global.data(), one.global.size() * sizeof(RgPhoton)));
+  EXPECT_EQ(0, std::memcmp(one.caustic.data(), split.caustic.data(),
+                           one.caustic.size() * sizeof(RgPhoton)));
+  EXPECT_EQ(one.back_lit, split.back_lit);
+}
+
 TEST(Photons, CausticMapOnlyWhereTheSceneHasMirrorOrGlass) {
   ClContext cl;
   PhotonStageSettings ps;

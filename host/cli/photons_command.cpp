@@ -40,10 +40,10 @@ void print_stage(const PhotonStage& st) {
   else
     std::printf("caustic map: none (the scene has no mirror or glass)\n");
   std::printf(
-      "irradiance on the model: %zu samples from %zu estimates (spacing %.3g), k = %u: %.3f s "
-      "(%.2f M estimates/s)\n",
+      "irradiance on the model: %zu samples from %zu estimates (spacing %.3g), k = %u, "
+      "fixed-radius count %u: %.3f s (%.2f M estimates/s)\n",
       st.lattice.samples(), st.lattice.estimates, st.lattice.spacing, st.global_density.k,
-      st.lattice.seconds,
+      st.lattice.range_count, st.lattice.seconds,
       static_cast<double>(st.lattice.estimates) / std::max(st.lattice.seconds, 1e-9) / 1e6);
 }
 
@@ -54,9 +54,11 @@ int run_photons(const PhotonArgs& a, const Common& c) {
   announce(scene, cl);
   const auto t0 = std::chrono::steady_clock::now();
   const ClScene cs(cl, scene);
-  const PhotonStage st = run_photon_stage(cl, cs, scene, a.stage, a.seed);
   const int w = a.width ? a.width : scene.settings.width;
   const int h = a.height ? a.height : scene.settings.height;
+  PhotonStageSettings ps = a.stage;
+  ps.min_lattice_spacing = lattice_spacing_floor(scene, h);  // as the render's
+  const PhotonStage st = run_photon_stage(cl, cs, scene, ps, a.seed);
   const PhotonView v = render_photon_view(cl, cs, scene, st, w, h, a.spp, a.seed);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   print_stage(st);

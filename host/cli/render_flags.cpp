@@ -78,7 +78,9 @@ const std::vector<Flag<PhotonStageSettings>>& photon_flags() {
                 CLI::Range(1u, unsigned(RG_KNN_MAX)), std::optional<unsigned>{}),
       number<S>("--irradiance-spacing",
                 "Spacing of the irradiance samples on the model, in scene units (default: from "
-                "the photon count, a quarter of an estimate's photons a sample: 25 at --k 100)",
+                "the photon count, a quarter of an estimate's photons a sample: 25 at --k 100; "
+                "no finer than a quarter of a pixel's footprint, where each estimate widens to "
+                "use the photons of its larger share)",
                 RG_FIELD(S, lattice_spacing), CLI::PositiveNumber, std::optional{0.0f}),
   };
   return flags;

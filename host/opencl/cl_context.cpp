@@ -207,7 +207,7 @@ void ClContext::read(const ClMem& m, void* dst, std::size_t bytes) const {
   CL_CHECK(clEnqueueReadBuffer(queue_.get(), m.get(), CL_TRUE, 0, bytes, dst, 0, nullptr, nullptr));
 }
 
-double ClContext::run(const ClKernel& k, std::size_t global) const {
+double ClContext::run(const ClKernel& k, std::size_t global, std::size_t offset) const {
   global = std::max<std::size_t>(global, 1);
   // With no local size PoCL picks a divisor of the global size, and compiles (about half
   // a second each) and caches a work-group function for every local size it picks: each
@@ -220,18 +220,19 @@ double ClContext::run(const ClKernel& k, std::size_t global) const {
                                     &group, nullptr));
   std::size_t local = kLocalSize;
   while (local > 1 && local > group) local /= 2;
-  const std::size_t body = global / local * local, tail = global - body;
+  const std::size_t body = global / local * local, tail = global - body,
+                    tail_offset = offset + body;
   cl_event first = nullptr, last = nullptr;
   const double submit_us = trace::now_us();
   if (body > 0) {
-    CL_CHECK(clEnqueueNDRangeKernel(queue_.get(), k.get(), 1, nullptr, &body, &local, 0, nullptr,
-                                    &first));
+    CL_CHECK(clEnqueueNDRangeKernel(queue_.get(), k.get(), 1, offset ? &offset : nullptr, &body,
+                                    &local, 0, nullptr, &first));
   }
   ClEvent first_event(first);
   if (tail > 0) {
     const std::size_t one = 1;
-    CL_CHECK(
-        clEnqueueNDRangeKernel(queue_.get(), k.get(), 1, &body, &tail, &one, 0, nullptr, &last));
+    CL_CHECK(clEnqueueNDRangeKernel(queue_.get(), k.get(), 1, &tail_offset, &tail, &one, 0, nullptr,
+                                    &last));
   }
   ClEvent last_event(last);
   if (first == nullptr) first = last;

@@ -89,8 +89,9 @@ class ClContext {
   // Runs `k` over `global` work-items, waits, and returns the device's own time for it
   // in seconds (OpenCL profiling events). Work-groups of kLocalSize items (fewer where
   // the kernel allows fewer), the rest in groups of one (cl_context.cpp): a kernel may
-  // rely on get_global_id(0) only.
-  double run(const ClKernel& k, std::size_t global) const;
+  // rely on get_global_id(0) only. `offset`: the items are [offset, offset + global), so
+  // a launch split in parts gives each item the id it has in one launch.
+  double run(const ClKernel& k, std::size_t global, std::size_t offset = 0) const;
   static constexpr std::size_t kLocalSize = 64;
 
  private:

@@ -43,9 +43,11 @@ struct Primary {
 
 // The photon stage's settings as the render runs it: the lattice the final gather reads
 // must fit one storage buffer of the Vulkan device (RGB floats).
-PhotonStageSettings photon_settings(const RenderOptions& o, const vk::Context& vk) {
+PhotonStageSettings photon_settings(const RenderOptions& o, const vk::Context& vk,
+                                    const Scene& scene, int height) {
   PhotonStageSettings s = o.photons;
   s.max_lattice_samples = vk.properties().limits.maxStorageBufferRange / (3 * sizeof(float));
+  s.min_lattice_spacing = lattice_spacing_floor(scene, height);
   return s;
 }
 
@@ -184,7 +186,7 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   clock.end(0.0);
 
   clock.begin("photon maps");
-  const PhotonStageSettings ps = photon_settings(o, vk);
+  const PhotonStageSettings ps = photon_settings(o, vk, scene, h);
   PhotonStage photons = trace_photons(cl, cs, scene, ps, o.seed);
   r.global_photons = photons.maps.global.size();
   r.caustic_photons = photons.maps.caustic.size();
@@ -198,6 +200,7 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   r.irradiance_samples = photons.lattice.samples();
   r.irradiance_estimates = photons.lattice.estimates;
   r.irradiance_spacing = photons.lattice.spacing;
+  r.irradiance_range_count = photons.lattice.range_count;
   clock.end(photons.lattice.seconds);
 
   clock.begin("G-buffer");
@@ -293,6 +296,7 @@ void write_render(const std::string& dir, const Scene& scene, const RenderResult
                   {"irradiance_spacing", o.photons.lattice_spacing}};
   j["irradiance_samples"] = r.irradiance_samples;
   j["irradiance_estimates"] = r.irradiance_estimates;
+  j["irradiance_range_count"] = r.irradiance_range_count;
   j["irradiance_lattice_spacing"] = r.irradiance_spacing;
   j["final_gather"] = {
       {"method", gather_method_name(o.gather_method)},

@@ -61,7 +61,8 @@ struct RenderResult {
   double overlap_seconds = 0.0;           // wall time from the caustics' start to both finishing
   std::size_t global_photons = 0, caustic_photons = 0, irradiance_samples = 0,
               irradiance_estimates = 0;
-  float irradiance_spacing = 0.0f;  // the lattice's, as used (the option's 0: derived)
+  float irradiance_spacing = 0.0f;      // the lattice's, as used (the option's 0: derived)
+  unsigned irradiance_range_count = 0;  // its estimates' fixed-radius count (0: k-NN)
   std::uint32_t gather_layers = 0;
   std::size_t gather_records = 0;  // points the final gather ran for (all of them without cache)
   std::uint64_t gather_peak_bytes = 0;

@@ -57,6 +57,14 @@ IrradianceLattice precompute_irradiance(const Scene& scene, const PhotonDensity&
                                                                    settings.photons_per_sample)));
   if (!(L.spacing > 0.0f) || !std::isfinite(L.spacing))
     throw Error("irradiance sample spacing must be positive");
+  DensitySettings dens = density;
+  if (settings.spacing <= 0.0f && settings.min_spacing > L.spacing) {
+    const double widen = std::pow(double(settings.min_spacing) / L.spacing, 2.0);
+    dens.range_count = static_cast<unsigned>(
+        std::min<double>(std::ceil(widen * std::max(dens.k, dens.range_count)), double(1u << 24)));
+    L.spacing = settings.min_spacing;
+  }
+  L.range_count = dens.range_count;
   const std::size_t nt = scene.triangles.size();
   L.tri_first.assign(nt, 0);
   L.tri_level.assign(nt, 0);
@@ -191,7 +199,7 @@ IrradianceLattice precompute_irradiance(const Scene& scene, const PhotonDensity&
       if ((s & kShared) && (s & ~kShared) >= first_group) s = (s & ~kShared) + base;
   }
   L.estimates = queries.size();
-  DensityResult r = global_map.estimate(queries, density);
+  DensityResult r = global_map.estimate(queries, dens);
   L.irradiance.resize(3 * slot.size());
   for (std::size_t k = 0; k < slot.size(); ++k)
     for (int c = 0; c < 3; ++c)

@@ -21,6 +21,7 @@ namespace rg {
 
 struct IrradianceLattice {
   float spacing = 0.0f;
+  unsigned range_count = 0;       // the estimates' DensitySettings::range_count, as used
   std::vector<rg_u32> tri_first;  // per scene triangle: index of its first sample
   std::vector<rg_u32> tri_level;  // per scene triangle: n, or 0 for a non-diffuse one
   // Per scene triangle: index of the first sample of its back face's lattice (the same
@@ -44,6 +45,11 @@ constexpr float kInsetRayEpsilons = 4.0f;
 struct LatticeSettings {
   float spacing = 0.0f;             // 0: derived from the photon count
   float photons_per_sample = 4.0f;  // ... so that each sample has about this many
+  // A floor on the derived spacing. Where it binds, the estimates' fixed-radius count
+  // (DensitySettings::range_count) grows by the samples' area ratio, so that the photons
+  // a coarser sample stands for are all used: the lattice's size stops growing with
+  // the photon count, and its noise still falls with it.
+  float min_spacing = 0.0f;
   unsigned max_level = 512;
   // Samples on a triangle's edges and corners are moved this far (at most a quarter of
   // the way) toward its centroid: an edge where the surface meets a wall then lies

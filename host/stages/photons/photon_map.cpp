@@ -94,33 +94,46 @@ PassResult run_pass(const ClContext& cl, const ClScene& cs, const Scene& scene, 
   prm.num_lights = static_cast<int>(plights.size());
   prm.num_spheres = static_cast<int>(spheres.size());
   prm.pass = pass;
-  // A first guess at the stores; if the count comes back larger, grow and trace again
-  // (the same photons, so the same result): nothing is ever silently dropped.
-  std::size_t capacity = static_cast<std::size_t>(photons) * (aimed ? 1 : 3) + 1024;
-  for (;;) {
-    ++res.stats.tries;
-    if (capacity > 0xffffffffu) throw Error("photon map too large: more than 4G stored photons");
-    prm.capacity = static_cast<rg_u32>(capacity);
-    ClMem out = cl.buffer(capacity * sizeof(RgPhoton), CL_MEM_WRITE_ONLY);
-    ClMem prm_buf = cl.buffer(sizeof prm, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &prm);
-    ClMem back = cl.upload(res.back_hits, CL_MEM_READ_WRITE);
-    const cl_uint zero = 0;
-    CL_CHECK(clEnqueueWriteBuffer(cl.queue(), counter.get(), CL_TRUE, 0, sizeof zero, &zero, 0,
-                                  nullptr, nullptr));
-    set_args(k, cs.tris, cs.nodes, cs.tri_material, cs.materials, pl, sph, prm_buf, out, counter,
-             back);
-    res.stats.trace_seconds += cl.run(k, photons);
-    cl_uint stored = 0;
-    cl.read(counter, &stored, sizeof stored);
-    if (stored > capacity) {
-      capacity = stored + stored / 16 + 1024;
-      continue;
+  // Traced in batches, each into a buffer of its own, so that the stores' buffer does
+  // not grow with the photon count (30M photons used to allocate 5.8 GB for it, beside
+  // the stored photons themselves). A batch's items keep the ids they have in one
+  // launch, so the photons are the same however they are split.
+  const std::size_t batch = std::max(1u, s.trace_batch);
+  ClMem back = cl.upload(res.back_hits, CL_MEM_READ_WRITE);
+  for (std::size_t b0 = 0; b0 < photons; b0 += batch) {
+    const std::size_t count = std::min<std::size_t>(batch, photons - b0);
+    // A first guess at the stores; if the count comes back larger, grow and trace the
+    // batch again (the same photons, so the same result): nothing is silently dropped.
+    std::size_t capacity = count * (aimed ? 1 : 3) + 1024;
+    for (;;) {
+      ++res.stats.tries;
+      if (capacity > 0xffffffffu) throw Error("photon map too large: more than 4G stored photons");
+      prm.capacity = static_cast<rg_u32>(capacity);
+      ClMem out = cl.buffer(capacity * sizeof(RgPhoton), CL_MEM_WRITE_ONLY);
+      ClMem prm_buf = cl.buffer(sizeof prm, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &prm);
+      const cl_uint zero = 0;
+      CL_CHECK(clEnqueueWriteBuffer(cl.queue(), counter.get(), CL_TRUE, 0, sizeof zero, &zero, 0,
+                                    nullptr, nullptr));
+      set_args(k, cs.tris, cs.nodes, cs.tri_material, cs.materials, pl, sph, prm_buf, out, counter,
+               back);
+      res.stats.trace_seconds += cl.run(k, count, b0);
+      cl_uint stored = 0;
+      cl.read(counter, &stored, sizeof stored);
+      if (stored > capacity) {
+        capacity = stored + stored / 16 + 1024;
+        continue;
+      }
+      // The first batch's stores per photon size the whole map's storage once.
+      if (b0 == 0 && count < photons)
+        res.photons.reserve(
+            static_cast<std::size_t>(1.05 * stored / static_cast<double>(count) * photons) + 1024);
+      const std::size_t before = res.photons.size();
+      res.photons.resize(before + stored);
+      if (stored) cl.read(out, res.photons.data() + before, stored * sizeof(RgPhoton));
+      break;
     }
-    res.photons.resize(stored);
-    if (stored) cl.read(out, res.photons.data(), stored * sizeof(RgPhoton));
-    if (!aimed) cl.read(back, res.back_hits.data(), res.back_hits.size() * sizeof(cl_int));
-    break;
   }
+  if (!aimed) cl.read(back, res.back_hits.data(), res.back_hits.size() * sizeof(cl_int));
   auto t = std::chrono::steady_clock::now();
   {
     trace::Scope scope("sort photons");

@@ -19,7 +19,7 @@ struct PhotonPassStats {
   std::size_t stored = 0;    // photons in the map
   double trace_seconds = 0;  // kernel time (OpenCL profiling), all tries
   double sort_seconds = 0, tree_seconds = 0;
-  int tries = 0;  // > 1 when the store buffer had to grow
+  int tries = 0;  // more than the batches when a store buffer had to grow
 };
 
 struct PhotonMaps {

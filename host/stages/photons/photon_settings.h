@@ -11,6 +11,7 @@ struct PhotonStageSettings {
   unsigned global_photons = 1000000;
   unsigned caustic_photons = 1000000;  // 0: no caustic map; ignored without mirror/glass
   unsigned max_depth = 64;             // bounces per photon path, specular ones included
+  unsigned trace_batch = 1u << 20;     // photons a trace launch (the maps do not depend on it)
   unsigned k_global = 100;             // neighbours per irradiance sample on the model
   unsigned irradiance_count = 0;       // > k_global: fixed-radius estimate over this many
   unsigned k_caustic = 64;             // neighbours per caustic estimate
@@ -20,6 +21,9 @@ struct PhotonStageSettings {
   // ... so that each lattice sample has about this many photons; 0: a quarter of what
   // one irradiance estimate takes (max(k_global, irradiance_count)), see precompute_lattice.
   float photons_per_sample = 0.0f;
+  // The derived spacing's floor (the render: from the pixel footprint); where it binds,
+  // each estimate widens to cover its larger share of the photons. 0: none.
+  float min_lattice_spacing = 0.0f;
   // The most lattice samples the lattice's consumer can hold (the render: what one
   // storage buffer of the Vulkan device holds); 0: no limit but the 32-bit indices.
   std::uint64_t max_lattice_samples = 0;

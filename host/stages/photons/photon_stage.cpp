@@ -2,6 +2,7 @@
 #include "host/stages/photons/photon_stage.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <glm/glm.hpp>
 
@@ -36,10 +37,24 @@ void precompute_lattice(const ClContext& cl, const ClScene& cs, const Scene& sce
       s.photons_per_sample > 0.0f
           ? s.photons_per_sample
           : 0.25f * static_cast<float>(std::max(s.k_global, s.irradiance_count));
+  ls.min_spacing = s.min_lattice_spacing;
   ls.inset = kInsetRayEpsilons * cs.arrays.ray_epsilon;
   ls.max_samples = s.max_lattice_samples;
   st.lattice = precompute_irradiance(scene, global_map, st.maps.global.size(), st.global_density,
                                      ls, st.maps.back_lit);
+}
+
+// The lattice need not resolve what no pixel does. Only the final gather reads it (and
+// the photons command's view, pixel by pixel), and the gather's hemisphere integral
+// blurs far more than a pixel; the floor binds only where the photons outnumber what the
+// image needs (4M photons on cornell-box at 32x32, none of the scenes at their
+// references' sizes and the default photon count).
+float lattice_spacing_floor(const Scene& scene, int height) {
+  const glm::vec3 centre = 0.5f * (scene.bounds_min() + scene.bounds_max());
+  const float distance = glm::length(centre - scene.camera.eye);
+  const float tan_half = std::tan(0.5f * glm::radians(scene.camera.fov_y_deg));
+  const float f = 0.25f * 2.0f * distance * tan_half / static_cast<float>(std::max(height, 1));
+  return std::isfinite(f) && f > 0.0f ? f : 0.0f;
 }
 
 PhotonStage run_photon_stage(const ClContext& cl, const ClScene& cs, const Scene& scene,

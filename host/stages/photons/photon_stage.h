@@ -35,6 +35,11 @@ PhotonStage trace_photons(const ClContext& cl, const ClScene& cs, const Scene& s
 void precompute_lattice(const ClContext& cl, const ClScene& cs, const Scene& scene,
                         const PhotonStageSettings& settings, PhotonStage& stage);
 
+// PhotonStageSettings::min_lattice_spacing for an image `height` pixels tall through
+// the scene's camera: a quarter of a pixel's footprint at the distance from the eye to
+// the scene's centre (0 where that is not finite).
+float lattice_spacing_floor(const Scene& scene, int height);
+
 // Both halves.
 PhotonStage run_photon_stage(const ClContext& cl, const ClScene& cs, const Scene& scene,
                              const PhotonStageSettings& settings, unsigned seed);
