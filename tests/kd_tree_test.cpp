@@ -167,5 +167,47 @@ TEST(Knn, NeighbourSetsEqualBruteForceWithNormalsInEveryDirection) {
   expect_knn_matches_brute_force(sphere_photons(1000000, 3), 0.015f, 0.001f);
 }
 
+// The tree (its top levels built on threads of their own) is a median split at every
+// node, and the boxes of the bounded levels (made bottom-up from the children's) are
+// those of a scan of each node's range.
+TEST(KdTree, EveryNodeSplitsAtItsMedianAndItsBoxesAreItsRanges) {
+  std::vector<RgPhoton> p = synthetic_photons(300000, 4);
+  build_kd_tree(p);
+  const std::vector<RgKdBounds> b = kd_tree_bounds(p);
+  std::size_t checked = 0;
+  auto walk = [&](auto&& self, std::size_t lo, std::size_t hi, std::uint32_t id) -> void {
+    if (lo >= hi) return;
+    const std::size_t mid = lo + (hi - lo) / 2;
+    const int axis = p[mid].axis;
+    if (hi - lo == 1) {
+      EXPECT_EQ(axis, 3);
+      return;
+    }
+    ASSERT_LT(axis, 3);
+    if (id < 1024) {  // every photon of a range, against the node's boxes
+      for (int k = 0; k < 3; ++k) {
+        float lo_p = INFINITY, hi_p = -INFINITY, lo_n = INFINITY, hi_n = -INFINITY;
+        for (std::size_t i = lo; i < hi; ++i) {
+          lo_p = std::min(lo_p, p[i].pos[k]);
+          hi_p = std::max(hi_p, p[i].pos[k]);
+          lo_n = std::min(lo_n, p[i].normal[k]);
+          hi_n = std::max(hi_n, p[i].normal[k]);
+        }
+        EXPECT_EQ(b[id].lo[k], lo_p) << id;
+        EXPECT_EQ(b[id].hi[k], hi_p) << id;
+        EXPECT_EQ(b[id].normal_lo[k], lo_n) << id;
+        EXPECT_EQ(b[id].normal_hi[k], hi_n) << id;
+      }
+      for (std::size_t i = lo; i < mid; ++i) EXPECT_LE(p[i].pos[axis], p[mid].pos[axis]);
+      for (std::size_t i = mid + 1; i < hi; ++i) EXPECT_GE(p[i].pos[axis], p[mid].pos[axis]);
+      ++checked;
+    }
+    self(self, lo, mid, 2 * id);
+    self(self, mid + 1, hi, 2 * id + 1);
+  };
+  walk(walk, 0, p.size(), 1);
+  EXPECT_EQ(checked, 1023u);
+}
+
 }  // namespace
 }  // namespace rg
