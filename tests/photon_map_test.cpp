@@ -46,45 +46,30 @@ TEST(Photons, StoredPowerEqualsLightPowerInABlackBox) {
   EXPECT_FALSE(m.has_caustic_map);
 }
 
-TEST(Photons, SameSeedSameMapsBitForBit) {
+// The same seed gives the same maps, bit for bit, however the trace is split in
+// batches (a store buffer each, so its memory does not grow with the photon count): the
+// batches' items keep the ids they have in one launch. Another seed gives others.
+TEST(Photons, SameSeedSameMapsBitForBitInAnyBatches) {
   Scene s = load_scene(test::source_path("scenes/cornell-caustics"));
   ClContext cl;
   ClScene cs(cl, s);
   PhotonStageSettings ps;
   ps.global_photons = 50000;
   ps.caustic_photons = 50000;
-  PhotonMaps a = trace_photon_maps(cl, cs, s, ps, 1), b = trace_photon_maps(cl, cs, s, ps, 1);
+  const PhotonMaps a = trace_photon_maps(cl, cs, s, ps, 1);
+  ps.trace_batch = 7777;  // 7 batches, the last a part, none a multiple of the work-group
+  const PhotonMaps b = trace_photon_maps(cl, cs, s, ps, 1);
+  EXPECT_EQ(a.global_stats.tries, 1);
+  EXPECT_EQ(b.global_stats.tries, 7);  // one try a batch: none overflowed
   ASSERT_EQ(a.global.size(), b.global.size());
   ASSERT_EQ(a.caustic.size(), b.caustic.size());
   EXPECT_EQ(0, std::memcmp(a.global.data(), b.global.data(), a.global.size() * sizeof(RgPhoton)));
   EXPECT_EQ(0,
             std::memcmp(a.caustic.data(), b.caustic.data(), a.caustic.size() * sizeof(RgPhoton)));
-  PhotonMaps c = trace_photon_maps(cl, cs, s, ps, 2);
+  EXPECT_EQ(a.back_lit, b.back_lit);
+  const PhotonMaps c = trace_photon_maps(cl, cs, s, ps, 2);
   EXPECT_NE(0, std::memcmp(a.global.data(), c.global.data(),
                            std::min(a.global.size(), c.global.size()) * sizeof(RgPhoton)));
-}
-
-// The trace runs in batches (a buffer each, so its memory does not grow with the photon
-// count); the batches' items keep their ids, so the maps do not depend on the split,
-// the back-lit triangles included.
-TEST(Photons, TraceBatchesGiveTheMapsOfOneLaunch) {
-  Scene s = load_scene(test::source_path("scenes/cornell-caustics"));
-  ClContext cl;
-  ClScene cs(cl, s);
-  PhotonStageSettings ps;
-  ps.global_photons = 50000;
-  ps.caustic_photons = 50000;
-  const PhotonMaps one = trace_photon_maps(cl, cs, s, ps, 1);
-  ps.trace_batch = 7777;  // 7 batches and a part, none a multiple of the work-group
-  const PhotonMaps split = trace_photon_maps(cl, cs, s, ps, 1);
-  EXPECT_EQ(split.global_stats.tries, 7);  // one try a batch: none overflowed
-  ASSERT_EQ(one.global.size(), split.global.size());
-  ASSERT_EQ(one.caustic.size(), split.caustic.size());
-  EXPECT_EQ(
-      0, std::memcmp(one.global.data(), split.global.data(), one.global.size() * sizeof(RgPhoton)));
-  EXPECT_EQ(0, std::memcmp(one.caustic.data(), split.caustic.data(),
-                           one.caustic.size() * sizeof(RgPhoton)));
-  EXPECT_EQ(one.back_lit, split.back_lit);
 }
 
 TEST(Photons, CausticMapOnlyWhereTheSceneHasMirrorOrGlass) {
