@@ -42,7 +42,8 @@ struct Primary {
 };
 
 // The photon stage's settings as the render runs it: the lattice the final gather reads
-// must fit one storage buffer of the Vulkan device (RGB floats).
+// must fit one storage buffer of the Vulkan device (RGB floats), and need be no finer
+// than the image's pixels (lattice_spacing_floor).
 PhotonStageSettings photon_settings(const RenderOptions& o, const vk::Context& vk,
                                     const Scene& scene, int height) {
   PhotonStageSettings s = o.photons;

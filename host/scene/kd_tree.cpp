@@ -87,12 +87,12 @@ void grow(RgKdBounds& b, const RgKdBounds& o) {
 }
 
 void grow(RgKdBounds& b, const RgPhoton& p) {
+  RgKdBounds one{};
   for (int k = 0; k < 3; ++k) {
-    b.lo[k] = std::min(b.lo[k], p.pos[k]);
-    b.hi[k] = std::max(b.hi[k], p.pos[k]);
-    b.normal_lo[k] = std::min(b.normal_lo[k], p.normal[k]);
-    b.normal_hi[k] = std::max(b.normal_hi[k], p.normal[k]);
+    one.lo[k] = one.hi[k] = p.pos[k];
+    one.normal_lo[k] = one.normal_hi[k] = p.normal[k];
   }
+  grow(b, one);
 }
 
 // Node `id`'s boxes are its range's, made from its children's and its own photon: each
