@@ -11,12 +11,8 @@
 
 #define RG_KD_STACK 64
 #define RG_NORMAL_COS 0.9f /* photons whose normal is within ~25 degrees count */
-/* ... and that lie within this fraction of the maximum search radius of the query's
- * tangent plane: the search ball flattened into a disc (Jensen's "disc" region), so a
- * parallel surface close behind a thin wall (a floor 1 cm under another) cannot lend
- * its photons. Curved diffuse surfaces stay inside the slab while their radius of
- * curvature is above ~5 search radii. */
-#define RG_SLAB_FRACTION 0.1f
+/* ... and that lie within RG_SLAB_FRACTION (photon_types.h) of the maximum search
+ * radius of the query's tangent plane. */
 
 inline bool photon_accepted(__global const RgPhoton* p, float3 d, float3 n, float slab,
                             const Star* star) {

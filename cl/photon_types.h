@@ -6,6 +6,14 @@
 
 #include "shared_types.h"
 
+/* The k-NN accepts photons within this fraction of the maximum search radius of the
+ * query's tangent plane (cl/knn.h): the search ball flattened into a disc (Jensen's
+ * "disc" region), so a parallel surface close behind a thin wall (a floor 1 cm under
+ * another) cannot lend its photons. Curved diffuse surfaces stay inside the slab while
+ * their radius of curvature is above ~5 search radii. The host cuts stacked surfaces
+ * apart at the same distance (host/stages/photons/stacked_surfaces.h). */
+#define RG_SLAB_FRACTION 0.1f
+
 /* What the vertex before a stored photon's hit was. */
 #define RG_PREV_LIGHT 0
 #define RG_PREV_SPECULAR 1

@@ -51,8 +51,8 @@ struct HardCase {
 const HardCase kCases[] = {
     {"flush-light", {{kTotal, 0.0007}}},  // 0.00044 (0.00081): the light in the ceiling's plane
     {"coplanar-quads",
-     {{kTotal, 0.0038}},                            // 0.0025 (0.0026): z-fighting, same material
-     {{RG_TERM_INDIRECT, 0.09}, {kTotal, 0.017}}},  // indirect -4.3..-6.6%, total -1.0..-1.2%
+     {{kTotal, 0.0009}}},  // 0.00061 (0.0025 while the density estimate counted the quads'
+                           // area on top of the floor's: indirect -4.3..-6.6%, now +0.3..+0.6%)
     {"tiny-light",
      {{RG_TERM_DIRECT, 0.0007}, {RG_TERM_INDIRECT, 0.001}},  // 0.00045 (0.0020), 0.00068
                                                              // (0.00084): a 1 mm^2 light

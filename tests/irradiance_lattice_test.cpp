@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -38,7 +39,7 @@ IrradianceLattice furnace_lattice(const Scene& s, const DensitySettings& d, unsi
   PhotonStageSettings ps;
   ps.global_photons = photons;
   PhotonMaps m = trace_photon_maps(cl, cs, s, ps, 1);
-  const DensityGeometry geo = density_geometry(s, cs.arrays);
+  const DensityGeometry geo = density_geometry(s, cs.arrays, d.max_radius);
   PhotonDensity dens(cl, m.global, &geo);
   ls.inset = kInsetRayEpsilons * cs.arrays.ray_epsilon;  // as the renderer's
   return precompute_irradiance(s, dens, m.global.size(), d, ls);
@@ -157,6 +158,76 @@ TEST(Photons, FurnaceIrradianceOnAFineSphereFromSharedCorners) {
   EXPECT_NEAR(mean, 1.0, 0.01);  // ~10k estimates of 10% noise, neighbours correlated
   EXPECT_GT(sd, 0.07);           // k-NN noise, as on the walls
   EXPECT_LT(sd, 0.13);
+}
+
+// Quads of the walls' albedo, not emitting, lying in the furnace's ceiling and floor
+// planes and overlapping them (as a model's decals and doubled faces do): the radiance
+// is still 1 and the irradiance pi everywhere, and the photons there land on one or the
+// other of the two, a single layer. Dividing by the area of both read them at 0.55 on
+// the quads and 0.83 on the walls beside them (stacked_surfaces.h). (A quad stacked a
+// little under the ceiling cannot be checked here: the furnace ceiling above it emits
+// into the gap, whose photons then lie above one another, where in a scene the gap is
+// dark.)
+TEST(Photons, FurnaceIrradianceOnAndBesideCoplanarQuads) {
+  Scene s = furnace_box("newmtl wall\nKd 0.5 0.5 0.5\nKe 0.5 0.5 0.5\n");
+  const std::size_t walls = s.triangles.size();
+  s.object_names.push_back("quads");
+  // Not emitting: the region the two share then emits photons once, as it is seen once.
+  RgMaterial m = s.materials[s.tri_material[0]];
+  m.emission[0] = m.emission[1] = m.emission[2] = 0.0f;
+  s.materials.push_back(m);
+  s.material_names.push_back("quad");
+  auto quad = [&](float y, float lo, float hi, bool up) {
+    const float c[4][3] = {{lo, y, lo}, {hi, y, lo}, {hi, y, hi}, {lo, y, hi}};
+    for (const auto& f : {std::array<int, 3>{0, 2, 1}, std::array<int, 3>{0, 3, 2}}) {
+      RgTriangle t{};
+      float* v[3] = {t.v0, t.v1, t.v2};
+      for (int k = 0; k < 3; ++k)  // facing +y wound 0 2 1 seen from above; -y the reverse
+        std::memcpy(v[k], c[f[up ? k : (3 - k) % 3]], sizeof(c[0]));
+      s.triangles.push_back(t);
+      s.tri_material.push_back(static_cast<int>(s.materials.size()) - 1);
+      s.tri_object.push_back(static_cast<int>(s.object_names.size()) - 1);
+    }
+  };
+  quad(1.0f, -0.4f, 0.4f, false);  // on the ceiling
+  quad(-1.0f, -0.5f, 0.3f, true);  // on the floor
+  DensitySettings d;
+  d.k = 100;
+  d.max_radius = 0.5f;
+  d.range_count = 2000;  // 2% noise an estimate
+  LatticeSettings ls;
+  ls.spacing = 0.05f;
+  const IrradianceLattice L = furnace_lattice(s, d, 1000000, ls);
+  // Means over the samples within 0.3 of a quad's edges, on the walls and on the quads.
+  double wall_sum = 0.0, quad_sum = 0.0;
+  std::size_t wall_n = 0, quad_n = 0;
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+    const RgTriangle& tr = s.triangles[t];
+    const glm::vec3 v0(tr.v0[0], tr.v0[1], tr.v0[2]), v1(tr.v1[0], tr.v1[1], tr.v1[2]),
+        v2(tr.v2[0], tr.v2[1], tr.v2[2]);
+    const std::size_t lv = L.tri_level[t];
+    std::size_t idx = L.tri_first[t];
+    for (std::size_t i = 0; i <= lv; ++i)
+      for (std::size_t j = 0; j + i <= lv; ++j, ++idx) {
+        const float b1 = float(i) / float(lv), b2 = float(j) / float(lv);
+        const glm::vec3 p = v0 * (1 - b1 - b2) + v1 * b1 + v2 * b2;
+        if (std::fabs(std::fabs(p.y) - 1.0f) > 1e-4f) continue;
+        // Distance from the edge of the square [lo, hi]^2 (in x, z) in that plane.
+        const float lo = p.y > 0.0f ? -0.4f : -0.5f, hi = p.y > 0.0f ? 0.4f : 0.3f;
+        if (std::fabs(std::max({lo - p.x, p.x - hi, lo - p.z, p.z - hi})) > 0.3f) continue;
+        const double e = L.irradiance[3 * idx] / std::numbers::pi;
+        (t < walls ? wall_sum : quad_sum) += e;
+        ++(t < walls ? wall_n : quad_n);
+      }
+  }
+  std::printf(
+      "furnace E/pi within 0.3 of the coplanar quads' edges: walls %.4f (%zu samples), "
+      "quads %.4f (%zu)\n",
+      wall_sum / double(wall_n), wall_n, quad_sum / double(quad_n), quad_n);
+  ASSERT_GT(wall_n, 1000u);
+  ASSERT_GT(quad_n, 500u);
+  EXPECT_NEAR(wall_sum / double(wall_n), 1.0, 0.02);
+  EXPECT_NEAR(quad_sum / double(quad_n), 1.0, 0.02);
 }
 
 // Where the spacing's floor binds (the render's: a quarter of a pixel's footprint), the

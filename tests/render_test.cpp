@@ -100,11 +100,11 @@ Image provisional_indirect(const Scene& s, const RenderResult& r) {
   for (const RgPhoton& p : maps.global)
     if (p.prev == RG_PREV_DIFFUSE) sub.push_back(p);
   build_kd_tree(sub);
-  const DensityGeometry geo = density_geometry(s, cs.arrays);
-  PhotonDensity dens(cl, sub, &geo);
   DensitySettings d;
   d.k = 128;
   d.max_radius = 0.1f * glm::length(s.bounds_max() - s.bounds_min());
+  const DensityGeometry geo = density_geometry(s, cs.arrays, d.max_radius);
+  PhotonDensity dens(cl, sub, &geo);
   std::vector<RgQuery> q(r.points.size());
   for (std::size_t i = 0; i < q.size(); ++i)
     for (int c = 0; c < 3; ++c) {
@@ -172,7 +172,8 @@ TEST(Render, CornellBoxTermsMatchReference) {
   EXPECT_LT(e.indirect, 0.00045);
   EXPECT_LT(e.indirect, prov);
   EXPECT_LT(e.total, 0.00042);
-  expect_means_match("cornell-box", r, {{RG_TERM_INDIRECT, 0.012}});  // +0.3..+0.8%
+  // +0.6..+1.0% (+0.3..+0.8% with the light's area counted twice, as for cornell-caustics)
+  expect_means_match("cornell-box", r, {{RG_TERM_INDIRECT, 0.015}});
 }
 
 // The irradiance cache (the default) against the full per-point gather on cornell-box
@@ -215,9 +216,12 @@ TEST(Render, CornellCausticsTermsMatchReference) {
   EXPECT_LT(e.caustic, 0.002);
   EXPECT_LT(e.indirect, 0.0003);
   EXPECT_LT(e.total, 0.00066);
-  // indirect +0.75..+0.8%, caustic +0.1..+0.5% (the direct mean, +0.6..+0.9% before, is
-  // within 0.5% now)
-  expect_means_match("cornell-caustics", r, {{RG_TERM_INDIRECT, 0.012}, {RG_TERM_CAUSTIC, 0.0075}});
+  // indirect +1.3..+1.6%, caustic +0.1..+0.5% (the direct mean, +0.6..+0.9% before, is
+  // within 0.5% now). The indirect mean was +0.75..+0.8% while the ceiling beside the
+  // light, 0.1 mm under it, was read too dark (the area under the light counted twice,
+  // stacked_surfaces.h): that hid part of the bias left, which is mostly the final
+  // gather's texel size (at --gather-res 512 the mean falls by 1.1%).
+  expect_means_match("cornell-caustics", r, {{RG_TERM_INDIRECT, 0.022}, {RG_TERM_CAUSTIC, 0.0075}});
 }
 
 // The final gather's indirect term converges as the directions D and the resolution R

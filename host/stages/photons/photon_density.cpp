@@ -9,6 +9,7 @@
 #include "host/scene/bvh.h"
 #include "host/scene/kd_tree.h"
 #include "host/stages/photons/irradiance_lattice.h"
+#include "host/stages/photons/stacked_surfaces.h"
 
 namespace rg {
 namespace {
@@ -41,7 +42,7 @@ ClMem upload_or_dummy(const ClContext& cl, const std::vector<T>& v) {
 
 }  // namespace
 
-DensityGeometry density_geometry(const Scene& scene, const SceneArrays& arrays,
+DensityGeometry density_geometry(const Scene& scene, const SceneArrays& arrays, float max_radius,
                                  const std::vector<std::uint8_t>& back_lit) {
   trace::Scope scope("surface BVH");
   DensityGeometry g;
@@ -52,6 +53,7 @@ DensityGeometry density_geometry(const Scene& scene, const SceneArrays& arrays,
       std::swap(r.v1, r.v2);
       surfaces.push_back(r);
     }
+  surfaces = without_stacked_overlaps(surfaces, RG_SLAB_FRACTION * max_radius);
   if (!surfaces.empty()) {
     const Bvh bvh = build_bvh(surfaces);
     g.surface_tris = bvh.reorder(surfaces);

@@ -29,8 +29,10 @@ struct DensityGeometry {
 
 // The diffuse triangles' BVH is built here, with a reversed copy of each triangle whose
 // back is lit (`back_lit` per scene triangle, or empty), so that estimates on its back
-// face find their area too; the occluders are the scene's own BVH.
-DensityGeometry density_geometry(const Scene& scene, const SceneArrays& arrays,
+// face find their area too, and with stacked same-facing overlaps cut apart within the
+// slab of a search of `max_radius` (stacked_surfaces.h); the occluders are the scene's
+// own BVH.
+DensityGeometry density_geometry(const Scene& scene, const SceneArrays& arrays, float max_radius,
                                  const std::vector<std::uint8_t>& back_lit = {});
 
 struct DensitySettings {
