@@ -40,49 +40,48 @@ struct HardCase {
   bool analytic_emitted = false;
 };
 
-// relMSE bounds: about 1.5x the relMSE each scene has at the defaults on this machine
-// (measured values in the comments, with what they were before the direct term's
-// emitters were made exact and the one-pass G-buffer moved to the pixel centres; the
-// issue 15 note has the table). They say "no worse than now"; the two cases that were
-// wrong (thin wall, flipped wall) have their own tests below, held to what is right.
-// The mean bounds beyond 1% are regression bounds too (about 1.5x the measured
-// |ratio - 1|, in the comments): biases of the indirect and caustic estimates that the
-// accuracy work has to remove.
+// relMSE bounds: about 1.5x the relMSE each scene has at the defaults on this machine,
+// and at most the hard scenes' goal of 0.002 (measured values in the comments, with
+// what they were before, the issue 15 notes have the tables). The references whose own
+// noise was above 5e-4 were rendered longer first (README): with 8192 spp, tir-slab,
+// nested-glass and mirror-mirror measured about 0.002 above their error from the
+// reference's noise alone. The two cases that were wrong (thin wall, flipped wall) have
+// their own tests below, held to what is right. The mean bounds beyond 1% are
+// regression bounds too (about 1.5x the measured |ratio - 1|, in the comments): biases
+// of the estimates that the accuracy work has to remove.
 const HardCase kCases[] = {
     {"flush-light", {{kTotal, 0.0007}}},  // 0.00044 (0.00081): the light in the ceiling's plane
     {"coplanar-quads",
      {{kTotal, 0.0009}}},  // 0.00061 (0.0025 while the density estimate counted the quads'
                            // area on top of the floor's: indirect -4.3..-6.6%, now +0.3..+0.6%)
     {"tiny-light",
-     {{RG_TERM_DIRECT, 0.0007}, {RG_TERM_INDIRECT, 0.001}},  // 0.00045 (0.0020), 0.00068
-                                                             // (0.00084): a 1 mm^2 light
+     {{RG_TERM_DIRECT, 0.0007}, {RG_TERM_INDIRECT, 0.0008}},  // 0.00045 (0.0020), 0.00054
+                                                              // (0.00084): a 1 mm^2 light
      {},
      true},
     {"subpixel-light",
-     {{kTotal, 0.003}},           // 0.0020 (0.0047; direct 0.0012, was 0.0062: the
-                                  // light's grazing near field; reference noise 7e-4)
-     {{RG_TERM_CAUSTIC, 0.06}}},  // -3.0..-4.1%
+     {{kTotal, 0.002}},            // 0.0016 (0.0047; direct 0.0012, was 0.0062: the light's
+                                   // grazing near field)
+     {{RG_TERM_CAUSTIC, 0.033}}},  // -1.1..-2.2% (-3.0..-4.1% against the 131072-spp reference)
     {"large-light",
-     {{kTotal, 0.0008}},                   // 0.00051 (0.0153; direct 0.00081, was 0.052: 64
-                                           // points of a ceiling-sized light, now only its shadows)
-     {{RG_TERM_DIRECT, 0.0125}}},          // -0.35..-0.82% (was -2.2..-3.4%)
-    {"grazing-light", {{kTotal, 0.002}}},  // 0.0013 (0.0032): 1 degree from edge-on, 1 mm
-                                           // from the wall
-    {"tir-slab",
-     {{kTotal, 0.008}},            // 0.0054 (0.0060; the reference's own noise: 0.002)
-     {{RG_TERM_INDIRECT, 0.02}}},  // -0.9..-1.3%
-    {"nested-glass",
-     {{kTotal, 0.0057}},           // 0.0038 (0.0082; reference noise 0.002)
-     {{RG_TERM_CAUSTIC, 0.015}}},  // -0.7..-1.0%
-    {"camera-in-glass",
-     {{kTotal, 0.0022}},                   // 0.0015 (0.0017)
-     {{RG_TERM_CAUSTIC, 0.04}}},           // +2.4..+2.7%
-    {"mirror-mirror", {{kTotal, 0.005}}},  // 0.0033 (0.0034): chains cut at depth 16 or
-                                           // weight 1e-3
+     {{kTotal, 0.0008}},           // 0.00050 (0.0153; direct 0.00081, was 0.052: 64
+                                   // points of a ceiling-sized light, now only its shadows)
+     {{RG_TERM_DIRECT, 0.0125}}},  // -0.35..-0.82% (was -2.2..-3.4%)
+    {"grazing-light", {{kTotal, 0.0017}}},  // 0.00115 (0.0032): 1 degree from edge-on, 1 mm
+                                            // from the wall
+    {"tir-slab", {{kTotal, 0.002}}},        // 0.0018 (0.0060; 0.0035 at caustic k 64: its caustic
+                                            // estimate's noise)
+    // Not yet at the goal: 0.0020 (0.0082; 0.0023 at caustic k 64); emitted 0.0014 from
+    // the 64 chains a pixel through two glass spheres, caustic 0.0020.
+    {"nested-glass", {{kTotal, 0.003}}, {{RG_TERM_CAUSTIC, 0.015}}},  // -0.9..-1.0%
+    {"camera-in-glass", {{kTotal, 0.0009}}},                          // 0.00061 (0.0017)
+    {"mirror-mirror", {{kTotal, 0.0017}}},  // 0.0011 (0.0034): chains cut at depth 16 or
+                                            // weight 1e-3
     {"degenerate",
-     {{kTotal, 0.0012}},            // 0.00078 (0.0013): zero-area, needle, duplicate,
+     {{kTotal, 0.0011}},            // 0.00072 (0.0013): zero-area, needle, duplicate,
                                     // non-manifold
-     {{RG_TERM_INDIRECT, 0.038}}},  // -2.0..-3.0%
+     {{RG_TERM_INDIRECT, 0.015}}},  // +0.6..+1.0% (-2.0..-3.0% before the coplanar fix:
+                                    // its duplicate triangles' area was counted twice)
 };
 
 // For gtest's test names and messages: the scene, not the struct's bytes.
@@ -147,8 +146,8 @@ INSTANTIATE_TEST_SUITE_P(Scenes, HardScene, ::testing::ValuesIn(kCases),
 // The light of subpixel-light covers about half a pixel at 64 x 64 directly and as
 // much in the mirror panel: the emitted term's image mean (resolution-independent: a
 // mean over the image plane) within 1% of the reference's at every resolution from
-// 32^2, where each image is a tenth of a pixel, to 512^2. The reference (131072 spp at
-// 64^2) saw the light in about 1.4e5 samples: its mean's own noise is about 0.3%. The
+// 32^2, where each image is a tenth of a pixel, to 512^2. The reference (262144 spp at
+// 64^2) saw the light in about 2.8e5 samples: its mean's own noise is about 0.2%. The
 // other terms do not change the emitted one, so they run at a fraction of their cost.
 TEST(HardScene, SubPixelLightsEmittedFluxHoldsAtEveryResolution) {
   const std::string dir = test::source_path("scenes/hard/subpixel-light");

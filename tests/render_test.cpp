@@ -210,12 +210,13 @@ TEST(Render, CornellCausticsTermsMatchReference) {
   RenderResult r = render_checked(s, RenderOptions());
   expect_emitted_matches(r.terms[RG_TERM_EMITTED], ref_term("cornell-caustics", "emitted"), 0.001);
   const TermErrors e = term_errors("cornell-caustics", r);
-  // Measured: direct 6.5e-5, caustic 4.1e-4, indirect 2.0e-4, total 4.4e-4 (before:
-  // 2.5e-4, 6.1e-4, 2.1e-4, 7.7e-4); bounds about 1.5x, the caustic's as above.
+  // Measured: direct 6.5e-5, caustic 3.0e-4, indirect 1.8e-4, total 3.6e-4 (4.1e-4 and
+  // 4.3e-4 at caustic k 64; before that: 2.5e-4, 6.1e-4, 2.1e-4, 7.7e-4); bounds about
+  // 1.5x, the caustic's as above.
   EXPECT_LT(e.direct, 0.0001);
   EXPECT_LT(e.caustic, 0.002);
   EXPECT_LT(e.indirect, 0.0003);
-  EXPECT_LT(e.total, 0.00066);
+  EXPECT_LT(e.total, 0.00054);
   // indirect +1.3..+1.6%, caustic +0.1..+0.5% (the direct mean, +0.6..+0.9% before, is
   // within 0.5% now). The indirect mean was +0.75..+0.8% while the ceiling beside the
   // light, 0.1 mm under it, was read too dark (the area under the light counted twice,

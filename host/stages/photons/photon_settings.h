@@ -14,10 +14,14 @@ struct PhotonStageSettings {
   unsigned trace_batch = 1u << 20;     // photons a trace launch (the maps do not depend on it)
   unsigned k_global = 100;             // neighbours per irradiance sample on the model
   unsigned irradiance_count = 0;       // > k_global: fixed-radius estimate over this many
-  unsigned k_caustic = 64;             // neighbours per caustic estimate
-  float max_radius_global = 0.0f;      // 0: 5% of the scene's diagonal
-  float max_radius_caustic = 0.0f;     // 0: 2% of the scene's diagonal
-  float lattice_spacing = 0.0f;        // 0: from the photon count ...
+  // Neighbours per caustic estimate: the most the heap holds (RG_KNN_MAX). The caustic
+  // term's error was the k-NN estimate's noise, not its blur: at 64, tir-slab's caustic
+  // relMSE stayed at 0.0046 with 4x the photons and fell to 0.0022 at 128; every scene
+  // with a caustic was better at 128 (cornell-caustics' caustic 4.1e-4 -> 3.0e-4).
+  unsigned k_caustic = 128;
+  float max_radius_global = 0.0f;   // 0: 5% of the scene's diagonal
+  float max_radius_caustic = 0.0f;  // 0: 2% of the scene's diagonal
+  float lattice_spacing = 0.0f;     // 0: from the photon count ...
   // ... so that each lattice sample has about this many photons; 0: a quarter of what
   // one irradiance estimate takes (max(k_global, irradiance_count)), see precompute_lattice.
   float photons_per_sample = 0.0f;
