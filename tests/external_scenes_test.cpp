@@ -39,12 +39,15 @@ void PrintTo(const ExternalCase& c, std::ostream* os) {
 // in brackets).
 const ExternalCase kExternal[] = {
     // Four ASCII PLYs, z up, materials in the JSON. Measured: total 0.00055 (0.0011);
-    // direct +0.09..0.14% (+0.8..1.0%), indirect +0.1..1.7%.
+    // direct +0.09..0.14% (+0.8..1.0%), indirect +0.4..1.9%.
     {"luxcore-cornell", 0.0009, {{RG_TERM_INDIRECT, 0.025}}},
     // OBJ/MTL with negative indices and a face doubled on itself. Measured: total
-    // 0.00057 (0.00154); direct -0.1..-0.3% (+1.55..1.86%), indirect +0.3..0.9%, total
-    // -0.03..+0.16% (+0.7..0.84%).
-    {"mcguire-cornellbox-original", 0.0009, {{RG_TERM_INDIRECT, 0.0135}}},
+    // 0.00054 (0.00154); direct -0.1..-0.3% (+1.55..1.86%), indirect +1.3..1.8%, total
+    // +0.2..+0.4% (+0.7..0.84%). The indirect mean was +0.3..0.9% while the doubled face
+    // and the light under the ceiling had their area counted twice
+    // (stacked_surfaces.h), which hid the final gather's bias (render_test.cpp,
+    // cornell-caustics).
+    {"mcguire-cornellbox-original", 0.0009, {{RG_TERM_INDIRECT, 0.0275}}},
 };
 
 class ExternalScene : public ::testing::TestWithParam<ExternalCase> {};
