@@ -162,6 +162,37 @@ TEST(StackedSurfaces, TheUpperLayerWithinTheSlabKeepsTheOverlapInEitherOrder) {
   }
 }
 
+// A rug 3 mm over a floor of 20,000 small triangles, its edges a little off the grid's
+// lines so that the floor's triangles along them are cut, among 20,000 small faces
+// tilted 5.7 degrees (other cells of normal space, and more than 8192 cell entries: the
+// cells run on threads). The floor keeps exactly what the rug does not cover.
+TEST(StackedSurfaces, ARugOverAFineFloorAmongTiltedFaces) {
+  std::vector<RgTriangle> in;
+  const int n = 100;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) square(in, double(x) / n, double(y) / n, 1.0 / n);
+  // Small faces 5.7 degrees off the floor's normal, toward each of +-u and +-v, beside it.
+  for (int k = 0; k < 20000; ++k) {
+    const glm::dvec3 side = (k % 4 < 2 ? kU : kV) * (k % 2 ? 0.1 : -0.1);
+    const glm::dvec3 t = glm::normalize(side + kN);
+    const glm::dvec3 e = glm::normalize(glm::cross(glm::cross(t, kU), t));
+    const glm::dvec3 f = glm::cross(t, e);
+    const glm::dvec3 o = at({2.0 + 0.01 * (k % 100), 0.01 * (k / 100)});
+    in.push_back(tri(o, o + 0.008 * f, o + 0.008 * e));
+  }
+  square(in, 0.30005, 0.30005, 0.4, 0.003);
+  const std::vector<RgTriangle> out = without_stacked_overlaps(in, 0.005f);
+  double floor_area = 0.0, rug_area = 0.0;
+  for (const RgTriangle& tr : out) {
+    const glm::dvec3 c = (v3(tr.v0) + v3(tr.v1) + v3(tr.v2)) / 3.0;
+    const double h = glm::dot(c - kO, kN);
+    if (glm::dot(c - kO, kU) > 1.5) continue;  // a tilted face
+    (h > 0.001 ? rug_area : floor_area) += area(tr);
+  }
+  EXPECT_NEAR(rug_area, 0.16, 1e-6);
+  EXPECT_NEAR(floor_area, 1.0 - 0.16, 1e-6);
+}
+
 TEST(StackedSurfaces, WhatNothingOverlapsComesBackBitForBit) {
   std::vector<RgTriangle> in;
   for (int y = 0; y < 4; ++y)

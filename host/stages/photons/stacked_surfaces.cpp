@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <exception>
 #include <limits>
 #include <thread>
 #include <utility>
@@ -175,9 +176,10 @@ std::vector<RgTriangle> without_stacked_overlaps(const std::vector<RgTriangle>& 
   // Which triangle covers which (i, j: j covers part of i), found per cell of a grid
   // over normal space: each normal enters the cells its ball of half the parallel
   // tolerance touches, so two normals within it share a cell. A cell's triangles get a
-  // BVH in the cell's own frame, where a box grown along the normal alone holds every
-  // triangle stacked over another: a fine flat mesh looks at its neighbours only, and
-  // a fine curved one at the few facing within the tolerance.
+  // BVH in the cell's own frame, nearly aligned with their normals, so that a box grown
+  // by the slab along a triangle's normal holds every triangle stacked over it and
+  // little else: a fine flat mesh looks at its neighbours, a fine curved one at the few
+  // facing within the tolerance.
   const double tol = std::sqrt(2.0 * (1.0 - kParallelCos));  // chord between normals
   const double cell = 8.0 * tol;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> entries;  // (cell, triangle)
@@ -226,17 +228,18 @@ std::vector<RgTriangle> without_stacked_overlaps(const std::vector<RgTriangle>& 
       }
     }
     const Bvh bvh = build_bvh(local);
-    // Along the normal: the height test's reach, plus the tilt of two normals of the
-    // cell over a triangle's size; across it: the rounding of the rotated floats.
-    const double pad = 1e-6 * (glm::length(hi - lo) + largest);
-    const double across = kPlaneFraction * largest + pad;
-    const double along =
-        std::max(static_cast<double>(slab), kPlaneFraction * largest) + 2.0 * cell * largest + pad;
-    const glm::dvec3 grow(across, across, along);
+    // A point of j over one of i lies at most `reach` along i's normal from it: i's box
+    // grows by that offset's parts in the cell's frame (i's normal is tilted in it), and
+    // by the rounding of the rotated floats.
+    const double reach = std::max(static_cast<double>(slab), kPlaneFraction * largest);
+    const double pad = 1e-6 * (glm::length(hi - lo) + largest) + kPlaneFraction * largest;
     for (std::size_t m = 0; m < count; ++m) {
       const std::size_t i = member(m);
       const Frame& fi = frames[i];
       const RgTriangle& t = local[m];
+      const glm::dvec3 grow(reach * std::abs(glm::dot(fi.n, gu)) + pad,
+                            reach * std::abs(glm::dot(fi.n, gw)) + pad,
+                            reach * std::abs(glm::dot(fi.n, gn)) + pad);
       const glm::dvec3 a0 = vertex(t.v0), a1 = vertex(t.v1), a2 = vertex(t.v2);
       const Poly p = {
           {0.0, 0.0}, in_plane(fi, vertex(tris[i].v1)), in_plane(fi, vertex(tris[i].v2))};
@@ -276,15 +279,23 @@ std::vector<RgTriangle> without_stacked_overlaps(const std::vector<RgTriangle>& 
                                                   std::max<std::size_t>(1, entries.size() / 4096)));
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> found(threads);
   std::atomic<std::size_t> next_group{0};
+  std::vector<std::exception_ptr> failed(threads);
   auto worker = [&](unsigned w) {
-    std::vector<RgTriangle> local;
-    for (std::size_t g; (g = next_group.fetch_add(1)) < groups.size();)
-      cell_pairs(groups[g].first, groups[g].second, local, found[w]);
+    try {
+      std::vector<RgTriangle> local;
+      for (std::size_t g; (g = next_group.fetch_add(1)) < groups.size();)
+        cell_pairs(groups[g].first, groups[g].second, local, found[w]);
+    } catch (...) {  // out of memory: reported by the caller's thread, not std::terminate
+      failed[w] = std::current_exception();
+      next_group = groups.size();
+    }
   };
   std::vector<std::thread> pool;
   for (unsigned w = 1; w < threads; ++w) pool.emplace_back(worker, w);
   worker(0);
   for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : failed)
+    if (e) std::rethrow_exception(e);
   std::vector<std::pair<std::uint32_t, std::uint32_t>> covered;
   for (const auto& f : found) covered.insert(covered.end(), f.begin(), f.end());
   // A pair whose normals share several cells is found in each.
@@ -310,7 +321,12 @@ std::vector<RgTriangle> without_stacked_overlaps(const std::vector<RgTriangle>& 
                 in_plane(fi, vertex(tj.v2))};
       if (area(q) < 0.0) std::swap(q[1], q[2]);
       next.clear();
-      for (const Poly& piece : pieces) subtract(piece, q, min_area, next);
+      // Only the pieces q overlaps are cut: its edge lines would split the others too.
+      for (const Poly& piece : pieces)
+        if (overlap(piece, q) > min_area)
+          subtract(piece, q, min_area, next);
+        else
+          next.push_back(piece);
       pieces.swap(next);
     }
     // A clipped polygon keeps collinear vertices where its edges were cut: their fan

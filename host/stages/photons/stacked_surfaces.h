@@ -21,7 +21,7 @@ namespace rg {
 // in their order; an overlapped one is replaced by the convex pieces (fans, its winding
 // kept) of what is left of it, in its own plane. Triangles overlap when their normals
 // are within about 0.8 degrees, the other's vertices are within `slab` of the plane
-// (or within a millionth of their size, for `slab` 0) and their projections onto it
+// (or within 1e-5 of their size, for `slab` 0) and their projections onto it
 // share area. `slab` is the photon search's half-thickness (RG_SLAB_FRACTION times the
 // search radius).
 std::vector<RgTriangle> without_stacked_overlaps(const std::vector<RgTriangle>& tris, float slab);
