@@ -45,13 +45,9 @@ IrradianceLattice furnace_lattice(const Scene& s, const DensitySettings& d, unsi
   return precompute_irradiance(s, dens, m.global.size(), d, ls);
 }
 
-FurnaceStats furnace_irradiance(const DensitySettings& d, unsigned photons, float spacing) {
-  const Scene s = furnace_box("newmtl wall\nKd 0.5 0.5 0.5\nKe 0.5 0.5 0.5\n");
-  LatticeSettings ls;
-  ls.spacing = spacing;
-  const IrradianceLattice L = furnace_lattice(s, d, photons, ls);
-  FurnaceStats st;
-  double sum = 0.0, sum2 = 0.0, edge_sum = 0.0;
+// Every lattice sample of the scene: its triangle, position and E / pi.
+template <class F>
+void for_each_sample(const Scene& s, const IrradianceLattice& L, F&& f) {
   for (std::size_t t = 0; t < s.triangles.size(); ++t) {
     const RgTriangle& tr = s.triangles[t];
     const glm::vec3 v0(tr.v0[0], tr.v0[1], tr.v0[2]), v1(tr.v1[0], tr.v1[1], tr.v1[2]),
@@ -61,20 +57,30 @@ FurnaceStats furnace_irradiance(const DensitySettings& d, unsigned photons, floa
     for (std::size_t i = 0; i <= lv; ++i)
       for (std::size_t j = 0; j + i <= lv; ++j, ++idx) {
         const float b1 = float(i) / float(lv), b2 = float(j) / float(lv);
-        const glm::vec3 p = v0 * (1 - b1 - b2) + v1 * b1 + v2 * b2;
-        int on_face = 0;  // 2 on an edge, 3 at a corner
-        for (int k = 0; k < 3; ++k) on_face += std::fabs(std::fabs(p[k]) - 1.0f) < 1e-4f;
-        const double e = L.irradiance[3 * idx] / std::numbers::pi;
-        sum += e;
-        sum2 += e * e;
-        st.max_dev = std::max(st.max_dev, std::fabs(e - 1.0));
-        ++st.n;
-        if (on_face >= 2) {
-          edge_sum += e;
-          ++st.edge;
-        }
+        f(t, v0 * (1 - b1 - b2) + v1 * b1 + v2 * b2, L.irradiance[3 * idx] / std::numbers::pi);
       }
   }
+}
+
+FurnaceStats furnace_irradiance(const DensitySettings& d, unsigned photons, float spacing) {
+  const Scene s = furnace_box("newmtl wall\nKd 0.5 0.5 0.5\nKe 0.5 0.5 0.5\n");
+  LatticeSettings ls;
+  ls.spacing = spacing;
+  const IrradianceLattice L = furnace_lattice(s, d, photons, ls);
+  FurnaceStats st;
+  double sum = 0.0, sum2 = 0.0, edge_sum = 0.0;
+  for_each_sample(s, L, [&](std::size_t, const glm::vec3& p, double e) {
+    int on_face = 0;  // 2 on an edge, 3 at a corner
+    for (int k = 0; k < 3; ++k) on_face += std::fabs(std::fabs(p[k]) - 1.0f) < 1e-4f;
+    sum += e;
+    sum2 += e * e;
+    st.max_dev = std::max(st.max_dev, std::fabs(e - 1.0));
+    ++st.n;
+    if (on_face >= 2) {
+      edge_sum += e;
+      ++st.edge;
+    }
+  });
   st.mean = sum / double(st.n);
   st.sd = std::sqrt(std::max(0.0, sum2 / double(st.n) - st.mean * st.mean));
   st.edge_mean = st.edge ? edge_sum / double(st.edge) : 0.0;
@@ -201,25 +207,14 @@ TEST(Photons, FurnaceIrradianceOnAndBesideCoplanarQuads) {
   // Means over the samples within 0.3 of a quad's edges, on the walls and on the quads.
   double wall_sum = 0.0, quad_sum = 0.0;
   std::size_t wall_n = 0, quad_n = 0;
-  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
-    const RgTriangle& tr = s.triangles[t];
-    const glm::vec3 v0(tr.v0[0], tr.v0[1], tr.v0[2]), v1(tr.v1[0], tr.v1[1], tr.v1[2]),
-        v2(tr.v2[0], tr.v2[1], tr.v2[2]);
-    const std::size_t lv = L.tri_level[t];
-    std::size_t idx = L.tri_first[t];
-    for (std::size_t i = 0; i <= lv; ++i)
-      for (std::size_t j = 0; j + i <= lv; ++j, ++idx) {
-        const float b1 = float(i) / float(lv), b2 = float(j) / float(lv);
-        const glm::vec3 p = v0 * (1 - b1 - b2) + v1 * b1 + v2 * b2;
-        if (std::fabs(std::fabs(p.y) - 1.0f) > 1e-4f) continue;
-        // Distance from the edge of the square [lo, hi]^2 (in x, z) in that plane.
-        const float lo = p.y > 0.0f ? -0.4f : -0.5f, hi = p.y > 0.0f ? 0.4f : 0.3f;
-        if (std::fabs(std::max({lo - p.x, p.x - hi, lo - p.z, p.z - hi})) > 0.3f) continue;
-        const double e = L.irradiance[3 * idx] / std::numbers::pi;
-        (t < walls ? wall_sum : quad_sum) += e;
-        ++(t < walls ? wall_n : quad_n);
-      }
-  }
+  for_each_sample(s, L, [&](std::size_t t, const glm::vec3& p, double e) {
+    if (std::fabs(std::fabs(p.y) - 1.0f) > 1e-4f) return;
+    // Distance from the edge of the square [lo, hi]^2 (in x, z) in that plane.
+    const float lo = p.y > 0.0f ? -0.4f : -0.5f, hi = p.y > 0.0f ? 0.4f : 0.3f;
+    if (std::fabs(std::max({lo - p.x, p.x - hi, lo - p.z, p.z - hi})) > 0.3f) return;
+    (t < walls ? wall_sum : quad_sum) += e;
+    ++(t < walls ? wall_n : quad_n);
+  });
   std::printf(
       "furnace E/pi within 0.3 of the coplanar quads' edges: walls %.4f (%zu samples), "
       "quads %.4f (%zu)\n",
