@@ -45,8 +45,9 @@ const ExternalCase kExternal[] = {
     // 0.00054 (0.00154); direct -0.1..-0.3% (+1.55..1.86%), indirect +1.3..1.8%, total
     // +0.2..+0.4% (+0.7..0.84%). The indirect mean was +0.3..0.9% while the doubled face
     // and the light under the ceiling had their area counted twice
-    // (stacked_surfaces.h), which hid the final gather's bias (render_test.cpp,
-    // cornell-caustics).
+    // (stacked_surfaces.h), which hid the final gather's bias: most of it on the short
+    // block's face toward the open front (+10%, as in scenes/cornell-box) and on the
+    // ceiling by the front edge, both of which look out through the opening.
     {"mcguire-cornellbox-original", 0.0009, {{RG_TERM_INDIRECT, 0.0275}}},
 };
 

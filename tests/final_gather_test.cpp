@@ -432,6 +432,45 @@ TEST(FinalGather, InverseDistancesMatchCpuRayCastOnCornellBox) {
   EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
 }
 
+// (b'') The gather does not see through a curved mesh's outline: on cornell-caustics,
+// the (point, direction) pairs whose CPU ray cast meets a mirror or glass sphere first
+// (albedo 0, so the gather must add nothing) against what the gather added. Near an
+// outline the sphere's triangles are seen edge-on and the one a ray meets covers no
+// texel centre; its neighbours' planes are met within a texel across the ray but far
+// along their planes. Measured: 5.2% of these pairs leaked while the tolerance was
+// taken along the plane (cornell-caustics' indirect mean read +1.4%), 0.52% now; the
+// bound is 2x that.
+TEST(FinalGather, DoesNotSeeThroughTheSpheresOutlines) {
+  const SceneSetup s = setup_of(load_scene(test::source_path("scenes/cornell-caustics")));
+  const std::vector<RgTriangle>& tris = s.scene.triangles;
+  const IrradianceLattice lattice =
+      synthetic_lattice(tris, s.diffuse, 40.0f, [&](D3 p) { return smooth_field(p, 556.0); });
+  const std::vector<RgGatherPoint> points = random_points(s, 600, 17);
+  const std::vector<GatherDirection> dirs = fibonacci_directions(96);
+  vk::Context ctx(vk::VkOptions{.device = "", .validation = true});
+  const vk::SceneGeometry geometry(ctx, tris);
+  FinalGather gather(ctx, geometry, shading_of(lattice, s.albedo), FinalGatherSettings{});
+  const double offset = gather.normal_offset();
+  int on_sphere = 0, leaked = 0;
+  for (const GatherDirection& g : dirs) {
+    const std::vector<float> e = gather.irradiance(points, {g});
+    const D3 w = normalized(d3(g.dir));
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const D3 n = d3(points[i].normal);
+      if (dot(n, w) <= 0.0) continue;
+      const CpuHit h = cpu_cast(tris, add(d3(points[i].pos), mul(n, offset)), w);
+      if (h.triangle < 0 || s.diffuse[static_cast<std::size_t>(h.triangle)]) continue;
+      ++on_sphere;
+      leaked += e[3 * i] > 0.0f;
+    }
+  }
+  std::printf("cornell-caustics: %d pairs meet a sphere first, %d of them leaked (%.2f%%)\n",
+              on_sphere, leaked, 100.0 * leaked / std::max(on_sphere, 1));
+  EXPECT_GT(on_sphere, 200);
+  EXPECT_LE(leaked * 100, on_sphere);  // at most 1%
+  EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
+}
+
 // (c) Peeling and lists compute the same sum: on camera gather points of both Cornell
 // scenes (G-buffer, one point per pixel sample), with a smooth lattice, relMSE < 1e-4
 // between them (they are identical but at exact ties). RASTERGI_GATHER_BENCH=1 runs

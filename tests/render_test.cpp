@@ -172,7 +172,10 @@ TEST(Render, CornellBoxTermsMatchReference) {
   EXPECT_LT(e.indirect, 0.00045);
   EXPECT_LT(e.indirect, prov);
   EXPECT_LT(e.total, 0.00042);
-  // +0.6..+1.0% (+0.3..+0.8% with the light's area counted twice, as for cornell-caustics)
+  // +0.5..+0.9% (+0.3..+0.8% with the light's area counted twice, stacked_surfaces.h):
+  // most of it on the short block's face toward the open front (+10%) and on the
+  // ceiling by the front edge, which look out through the opening; +0.2..+0.5% at
+  // --gather-res 512, so it shrinks with the final gather's texel.
   expect_means_match("cornell-box", r, {{RG_TERM_INDIRECT, 0.015}});
 }
 
@@ -210,19 +213,19 @@ TEST(Render, CornellCausticsTermsMatchReference) {
   RenderResult r = render_checked(s, RenderOptions());
   expect_emitted_matches(r.terms[RG_TERM_EMITTED], ref_term("cornell-caustics", "emitted"), 0.001);
   const TermErrors e = term_errors("cornell-caustics", r);
-  // Measured: direct 6.5e-5, caustic 3.0e-4, indirect 1.8e-4, total 3.6e-4 (4.1e-4 and
-  // 4.3e-4 at caustic k 64; before that: 2.5e-4, 6.1e-4, 2.1e-4, 7.7e-4); bounds about
-  // 1.5x, the caustic's as above.
+  // Measured: direct 6.5e-5, caustic 3.0e-4, indirect 1.7e-4, total 3.44e-4 (1.8e-4 and
+  // 3.56e-4 while the gather saw through the spheres' outlines; 4.1e-4 and 4.3e-4 at
+  // caustic k 64; before that: 2.5e-4, 6.1e-4, 2.1e-4, 7.7e-4); bounds about 1.5x, the
+  // caustic's as above.
   EXPECT_LT(e.direct, 0.0001);
   EXPECT_LT(e.caustic, 0.002);
-  EXPECT_LT(e.indirect, 0.0003);
-  EXPECT_LT(e.total, 0.00054);
-  // indirect +1.3..+1.6%, caustic +0.1..+0.5% (the direct mean, +0.6..+0.9% before, is
-  // within 0.5% now). The indirect mean was +0.75..+0.8% while the ceiling beside the
-  // light, 0.1 mm under it, was read too dark (the area under the light counted twice,
-  // stacked_surfaces.h): that hid part of the bias left, which is mostly the final
-  // gather's texel size (at --gather-res 512 the mean falls by 1.1%).
-  expect_means_match("cornell-caustics", r, {{RG_TERM_INDIRECT, 0.022}, {RG_TERM_CAUSTIC, 0.0075}});
+  EXPECT_LT(e.indirect, 0.00026);
+  EXPECT_LT(e.total, 0.00052);
+  // indirect +0.2..+0.3%, caustic +0.1..+0.5%. The indirect mean was +1.3..+1.6% while
+  // the gather's rays passed through the spheres' outlines to the walls behind
+  // (gather_resolve.comp's tolerance taken along each triangle's plane:
+  // FinalGather.DoesNotSeeThroughTheSpheresOutlines).
+  expect_means_match("cornell-caustics", r, {{RG_TERM_CAUSTIC, 0.0075}});
 }
 
 // The final gather's indirect term converges as the directions D and the resolution R

@@ -96,8 +96,8 @@ void texels_of(Frame f, vec3 p, out ivec2 t[4]) {
 
 // Folds triangle t into the nearest-so-far (best, best_t = triangle + 1, bit 31 set when
 // the ray meets t's plane outside t, bit 30 when only within the tolerance below). The
-// ray meets t's plane at lambda along w; the hit is "inside" when it is within half a
-// texel of t (so shared edges belong to both triangles). An inside hit beats any
+// ray meets t's plane at lambda along w; the hit is "inside" when the ray passes within
+// half a texel of t, across the ray (so shared edges belong to both triangles). An inside hit beats any
 // plane-only one, then the smaller lambda (see beats()), then the smaller triangle: the
 // same result in any order of candidates. With the triangles' edges rasterized as lines
 // too (final_gather.cpp), the triangle a ray meets is among the candidates of x's texel
@@ -129,9 +129,15 @@ void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
   float d20 = dot(h, e1), d21 = dot(h, e2);
   float den = d00 * d11 - d01 * d01;
   float b1 = (d11 * d20 - d01 * d21) / den, b2 = (d00 * d21 - d01 * d20) / den;
-  // "Inside": the hit is within half a texel of t (the barycentrics clamped to t give
-  // a nearby point of it), so the coplanar neighbour of the triangle the ray meets, seen
-  // through a texel centre across their shared edge or vertex, counts as met too.
+  // "Inside": the ray passes within half a texel of t (the barycentrics clamped to t
+  // give a nearby point of it), so the coplanar neighbour of the triangle the ray meets,
+  // seen through a texel centre across their shared edge or vertex, counts as met too.
+  // The distance is taken across the ray, in the raster's own plane, not along t's
+  // plane: near a curved mesh's outline its triangles are seen edge-on, the one the ray
+  // meets covers no texel centre, and its neighbours' planes are met a texel away across
+  // the ray but many texels away along their planes. Measured along the plane, such a
+  // ray passed through the glass and mirror spheres to the wall behind them, and
+  // cornell-caustics' indirect mean read +1.4% (+0.25% now).
   float c1 = max(b1, 0.0), c2 = max(b2, 0.0);
   float cs = c1 + c2;
   if (cs > 1.0) {
@@ -139,8 +145,13 @@ void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
     c2 /= cs;
   }
   vec3 off = (b1 - c1) * e1 + (b2 - c2) * e2;
+  float along = dot(off, w);
+  off -= along * w;  // across the ray (w is a unit vector)
   float off2 = dot(off, off);
-  bool inside_t = off2 <= 0.25 * pc.texel * pc.texel;
+  // The nearby point must lie in front of x' (lambda - along is its distance along the
+  // ray): past a convex edge next to x the neighbour's plane is met ahead, a texel or
+  // less across the ray from the edge behind x'.
+  bool inside_t = off2 <= 0.25 * pc.texel * pc.texel && lambda - along > 0.0;
   uint key = (t + 1u) | (inside_t ? (off2 > 0.0 ? kNear : 0u) : kPlaneOnly);
   bool best_inside = best_t != 0u && (best_t & kPlaneOnly) == 0u;
   bool better;
