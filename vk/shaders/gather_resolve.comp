@@ -145,6 +145,7 @@ void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
     c2 /= cs;
   }
   vec3 off = (b1 - c1) * e1 + (b2 - c2) * e2;
+  bool exact = dot(off, off) == 0.0;  // the plane's hit is in t (kNear unset)
   float along = dot(off, w);
   off -= along * w;  // across the ray (w is a unit vector)
   float off2 = dot(off, off);
@@ -152,7 +153,7 @@ void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
   // ray): past a convex edge next to x the neighbour's plane is met ahead, a texel or
   // less across the ray from the edge behind x'.
   bool inside_t = off2 <= 0.25 * pc.texel * pc.texel && lambda - along > 0.0;
-  uint key = (t + 1u) | (inside_t ? (off2 > 0.0 ? kNear : 0u) : kPlaneOnly);
+  uint key = (t + 1u) | (inside_t ? (exact ? 0u : kNear) : kPlaneOnly);
   bool best_inside = best_t != 0u && (best_t & kPlaneOnly) == 0u;
   bool better;
   if (best_t == 0u)
