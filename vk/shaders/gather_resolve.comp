@@ -97,11 +97,13 @@ void texels_of(Frame f, vec3 p, out ivec2 t[4]) {
 // Folds triangle t into the nearest-so-far (best, best_t = triangle + 1, bit 31 set when
 // the ray meets t's plane outside t, bit 30 when only within the tolerance below). The
 // ray meets t's plane at lambda along w; the hit is "inside" when the ray passes within
-// half a texel of t, across the ray (so shared edges belong to both triangles). An inside hit beats any
-// plane-only one, then the smaller lambda (see beats()), then the smaller triangle: the
-// same result in any order of candidates. With the triangles' edges rasterized as lines
-// too (final_gather.cpp), the triangle a ray meets is among the candidates of x's texel
-// or of the three next to it, also when it is seen edge-on.
+// half a texel of t, across the ray (so shared edges belong to both triangles). An
+// inside hit beats any plane-only one, then the smaller lambda (see beats()), then the
+// smaller triangle: the same result in any order of candidates. With the edges of
+// triangles two texels or longer rasterized as lines too (final_gather.cpp), such a
+// triangle is among the candidates of x's texel or of the three next to it also when
+// it is seen edge-on; a smaller one seen edge-on may be missing, and the tolerance
+// across the ray lets its neighbours stand in for it.
 const uint kPlaneOnly = 0x80000000u;
 const uint kNear = 0x40000000u;
 const uint kFlags = kPlaneOnly | kNear;
