@@ -161,7 +161,10 @@ __kernel void gather_write(GATHER_KERNEL_ARGS, __global const uint* offsets,
 /* One work-item per listed pixel: the mean, over `spp` sub-pixel positions (the host's
  * jitter, shifted per pixel), of the emission its specular chains meet beyond what the
  * emitters' images count. No gather point is written, so a chain costs its rays only,
- * and a light seen through glass gets many samples in every pixel that can see it. */
+ * and a light seen through glass gets many samples in every pixel that can see it.
+ * out[2 id]: the mean; out[2 id + 1]: its noise, half the difference of the means over
+ * the positions of even and of odd index (each a run of one Kronecker sequence;
+ * host/render/render_error.h), 0 for one position. */
 __kernel void chain_emission(__global const RgTriangle* tris, __global const RgBvhNode* nodes,
                              __global const int* prim_index, __global const int* scene_to_bvh,
                              __global const int* tri_material, __global const RgMaterial* materials,
@@ -175,7 +178,7 @@ __kernel void chain_emission(__global const RgTriangle* tris, __global const RgB
   Rng rng = rng_make(seed, pixel, 0x65u);
   const float sx = rng_float(&rng), sy = rng_float(&rng);
   const float3 eye = vload3(0, cam->eye);
-  float3 sum = (float3)(0.0f);
+  float3 sum = (float3)(0.0f), sum_odd = (float3)(0.0f);
   for (uint k = 0; k < spp; ++k) {
     RgCameraSample cs;
     cs.pixel = (int)pixel;
@@ -197,8 +200,16 @@ __kernel void chain_emission(__global const RgTriangle* tris, __global const RgB
     float3 e;
     walk_texel(&s, cam, prm, h, cs, 0, &e);
     sum += e;
+    if (k & 1u) sum_odd += e;
   }
-  out[id] = (float4)(sum, 0.0f);
+  /* e is weighted 1 / spp: the halves' means are (sum - sum_odd) spp / n_even and
+   * sum_odd spp / n_odd. */
+  float3 noise = (float3)(0.0f);
+  if (spp > 1u)
+    noise = 0.5f * (float)spp *
+            ((sum - sum_odd) / (float)((spp + 1u) / 2u) - sum_odd / (float)(spp / 2u));
+  out[2 * id] = (float4)(sum, 0.0f);
+  out[2 * id + 1] = (float4)(noise, 0.0f);
 }
 
 /* The first surface of camera samples the G-buffer did not render (the extra samples

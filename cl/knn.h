@@ -6,6 +6,7 @@
 #ifndef RASTERGI_KNN_H
 #define RASTERGI_KNN_H
 
+#include "noise_halves.h"
 #include "photon_types.h"
 #include "visibility_star.h"
 
@@ -151,15 +152,25 @@ inline float knn_search(__global const RgPhoton* ph, __global const RgKdBounds* 
   return h->n == k ? r2 : max_r2;
 }
 
+/* The photon's path index: what the map's halves for the noise are taken by
+ * (noise_halves.h; photon_trace.cl makes each a well-spread set), not the tree index,
+ * since the tree orders photons by position. */
+inline uint photon_path(__global const RgPhoton* p) {
+  return p->key / RG_PHOTON_MAX_STORES;
+}
+
 /* The summed power of every photon within sqrt(r2) that passes the tests above (slab
  * from the maximum radius, as knn_search), and how many there were: the fixed-radius
- * estimate, for counts beyond a private heap. */
+ * estimate, for counts beyond a private heap. `noise`: the sum's signed sum
+ * (noise_halves.h). */
 inline float3 range_sum(__global const RgPhoton* ph, __global const RgKdBounds* bounds, uint num,
-                        float3 q, float3 n, float r2, float slab, const Star* star, int* count) {
+                        float3 q, float3 n, float r2, float slab, const Star* star, int* count,
+                        float3* noise) {
   int lo_s[RG_KD_STACK], hi_s[RG_KD_STACK];
   uint id_s[RG_KD_STACK];
   int sp = 1;
   float3 sum = (float3)(0.0f);
+  *noise = (float3)(0.0f);
   *count = 0;
   float3 blo, bhi;
   star_box(star, q, n, slab, &blo, &bhi);
@@ -177,6 +188,7 @@ inline float3 range_sum(__global const RgPhoton* ph, __global const RgKdBounds* 
       float3 d = vload3(0, p->pos) - q;
       if (dot(d, d) < r2 && photon_accepted(p, d, n, slab, star)) {
         sum += vload3(0, p->power);
+        *noise += half_sign(photon_path(p), vload3(0, p->power));
         ++*count;
       }
       int axis = p->axis;

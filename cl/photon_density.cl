@@ -3,8 +3,10 @@
  * the model) or Jensen's cone filter (caustics). The box estimate divides by the area of
  * the surface inside the search ball (cl/surface_area.h), not pi r^2, so edges and
  * corners are not darkened, and can widen to a fixed radius holding many more photons
- * than the heap does. Also the raw neighbour lists, so the tests can compare them with
- * brute force. */
+ * than the heap does. Each estimate comes with its noise: the signed sum of
+ * noise_halves.h over its photons by path (photon_path, knn.h), half the difference of
+ * the estimates of the map's two halves at the same radius and area. Also the raw neighbour lists,
+ * so the tests can compare them with brute force. */
 #include "knn.h"
 #include "photon_types.h"
 #include "surface_area.h"
@@ -28,6 +30,7 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
                                __global const RgBvhNode* surf_nodes,
                                __global const RgTriangle* occ_tris,
                                __global const RgBvhNode* occ_nodes, __global float4* out) {
+  /* out[2i]: irradiance and photons used; out[2i + 1]: the noise. */
   uint i = get_global_id(0);
   if (i >= prm->num_queries) return;
   float3 q = vload3(0, queries[i].pos), n = vload3(0, queries[i].normal);
@@ -37,6 +40,7 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
   const float max_r2 = prm->max_radius * prm->max_radius;
   float r2 = knn_search(photons, bounds, prm->num_photons, q, n, k, max_r2, &star, &h);
   float3 sum = (float3)(0.0f);
+  float3 noise = (float3)(0.0f);
   int used = 0;
   /* When the k-th photon sets the radius it lies on the ball's edge; counting it would
    * overestimate by k/(k-1) (for a Poisson process, (k-1)/A(r_k) is the unbiased
@@ -46,9 +50,13 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
     float r = sqrt(r2);
     for (int j = first; j < h.n; ++j) {
       float w = 1.0f - sqrt(h.d2[j]) / (prm->cone_k * r);
-      sum += w * vload3(0, photons[h.idx[j]].power);
+      float3 power = w * vload3(0, photons[h.idx[j]].power);
+      sum += power;
+      noise += half_sign(photon_path(photons + h.idx[j]), power);
     }
-    sum /= (1.0f - 2.0f / (3.0f * prm->cone_k));
+    const float norm = 1.0f - 2.0f / (3.0f * prm->cone_k);
+    sum /= norm;
+    noise /= norm;
     used = h.n - first;
   } else if (prm->range_count > (uint)k && h.n == k && k > 1) {
     /* Widen the k-NN radius to one expected to hold range_count photons (the count
@@ -56,9 +64,13 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
      * radius has no k-th-photon bias, and the noise falls as 1/sqrt(range_count). */
     r2 = min(r2 * (float)prm->range_count / (float)(k - 1), max_r2);
     sum = range_sum(photons, bounds, prm->num_photons, q, n, r2, RG_SLAB_FRACTION * prm->max_radius,
-                    &star, &used);
+                    &star, &used, &noise);
   } else {
-    for (int j = first; j < h.n; ++j) sum += vload3(0, photons[h.idx[j]].power);
+    for (int j = first; j < h.n; ++j) {
+      float3 power = vload3(0, photons[h.idx[j]].power);
+      sum += power;
+      noise += half_sign(photon_path(photons + h.idx[j]), power);
+    }
     used = h.n - first;
   }
   /* Without surfaces, past the area cap, or on a back face (its own surface is not
@@ -72,8 +84,9 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
     if (a > 0.0f) area = a;
   }
   /* No area: the query sees none of its surface (a star closed all round). */
-  float3 e = r2 > 0.0f && area > 0.0f ? sum / area : (float3)(0.0f);
-  out[i] = (float4)(e, (float)used);
+  const bool found = r2 > 0.0f && area > 0.0f;
+  out[2 * i] = (float4)(found ? sum / area : (float3)(0.0f), (float)used);
+  out[2 * i + 1] = (float4)(found ? noise / area : (float3)(0.0f), 0.0f);
 }
 
 /* The neighbour indices (tree order) of each query, unordered, -1 padded. */

@@ -96,8 +96,15 @@ __kernel void trace_photons(__global const RgTriangle* tris, __global const RgBv
       hi = mid - 1;
   }
   __global const RgPhotonLight* L = plights + lo;
-  /* Index within the light, so each light's photons are a stratified Halton set. */
-  const uint j = i - L->first;
+  /* Index within the light, so each light's photons are a stratified Halton set. The
+   * photons of even and of odd path index are the halves the density estimates' noise
+   * is measured by (noise_halves.h), so each must be a well-spread set of its own: the
+   * even ones take the first half of the light's Halton points and the odd ones the
+   * second, not alternate points, which base 2 would split into the two halves of the
+   * light. (By the light's own index m: its first photon's global parity only swaps
+   * the halves' names.) */
+  const uint m = i - L->first;
+  const uint j = (m & 1u) ? (L->count + 1u) / 2u + m / 2u : m / 2u;
   const uint seed = prm->seed * 2654435761u + prm->pass * 97u + (uint)lo * 7919u;
   __global const RgTriangle* lt = tris + L->triangle;
   float3 y = triangle_point(lt, halton(j, 0, seed), halton(j, 1, seed));

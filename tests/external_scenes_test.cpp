@@ -75,6 +75,7 @@ TEST_P(ExternalScene, MatchesReference) {
                 f.ratio(1), f.ratio(2), bound);
     EXPECT_FALSE(f.mean_differs(bound)) << c.scene << " " << name << " mean";
   }
+  test::expect_error_estimate_matches(r, dir, c.scene);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, ExternalScene, ::testing::ValuesIn(kExternal),

@@ -514,6 +514,45 @@ TEST(FinalGather, PeelAndListsAgreeOnCornellScenes) {
   EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
 }
 
+// The gather's noise (host/render/render_error.h) is half the difference of the gathers
+// over the directions of even and of odd index, each run on its own (weighing its half
+// as D/2 directions), and their mean is the full gather; both methods, several batches.
+TEST(FinalGather, NoiseIsTheHalvesDifference) {
+  const SceneSetup s = setup_of(load_scene(test::source_path("scenes/cornell-box")));
+  const std::vector<RgTriangle>& tris = s.scene.triangles;
+  const IrradianceLattice lattice =
+      synthetic_lattice(tris, s.diffuse, 40.0f, [&](D3 p) { return smooth_field(p, 556.0); });
+  vk::Context ctx(vk::VkOptions{.device = "", .validation = true});
+  const vk::SceneGeometry geometry(ctx, tris);
+  const std::vector<RgGatherPoint> points = camera_points(ctx, s, 48, 1);
+  const std::vector<GatherDirection> dirs = fibonacci_directions(40);
+  std::vector<GatherDirection> halves[2];
+  for (std::size_t d = 0; d < dirs.size(); ++d) halves[d % 2].push_back(dirs[d]);
+  for (GatherMethod method : {GatherMethod::lists, GatherMethod::peel}) {
+    FinalGather gather(
+        ctx, geometry, shading_of(lattice, s.albedo),
+        FinalGatherSettings{.res = 128, .method = method, .max_directions_per_batch = 8});
+    const std::vector<float> full = gather.irradiance(points, dirs);
+    const std::vector<float> noise = gather.last_noise();
+    const std::vector<float> a = gather.irradiance(points, halves[0]);
+    const std::vector<float> b = gather.irradiance(points, halves[1]);
+    ASSERT_EQ(noise.size(), full.size());
+    std::size_t off = 0;
+    double sum_noise = 0.0;
+    for (std::size_t i = 0; i < full.size(); ++i) {
+      const double tol = 1e-5 * (std::abs(a[i]) + std::abs(b[i])) + 1e-9;
+      off += !(std::abs(noise[i] - 0.5 * (a[i] - b[i])) <= tol);
+      off += !(std::abs(full[i] - 0.5 * (a[i] + b[i])) <= tol);
+      sum_noise += std::abs(noise[i]);
+    }
+    std::printf("%s: %zu values, %zu off, mean |noise| %.3g\n", name_of(method), full.size(), off,
+                sum_noise / static_cast<double>(full.size()));
+    EXPECT_EQ(off, 0u) << name_of(method);
+    EXPECT_GT(sum_noise, 0.0) << name_of(method);
+  }
+  EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
+}
+
 // (d) A node buffer far too small for one direction: every batch overflows, is detected
 // and rerun (fewer directions, then a larger buffer), and the result is the normal
 // run's, bit for bit (both add the directions in the same order).

@@ -133,6 +133,7 @@ TEST_P(HardScene, MatchesReference) {
                 f.ratio(0), f.ratio(1), f.ratio(2), bound);
     EXPECT_FALSE(f.mean_differs(bound)) << c.scene << " " << term_name(t) << " mean";
   }
+  test::expect_error_estimate_matches(r, dir, c.scene);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, HardScene, ::testing::ValuesIn(kCases),
@@ -173,23 +174,18 @@ std::size_t lit_values(const Image& img) {
   return lit;
 }
 
-// The shadow maps, the gather chains and the caustic map leak nothing through it.
-TEST(HardScene, ThinWallLeaksNoDirectEmittedOrCausticLight) {
+// The shadow maps, the gather chains and the caustic map leak nothing through it; nor
+// does the indirect term: the global map's k-NN used to take photons from the lit room's
+// floor, ceiling and back wall, 1 mm away and facing the same way, into the dark room's
+// lattice, so every pixel of the indirect term was lit; the visibility star
+// (cl/visibility_star.h) keeps them out. An image of exact zeros has no noise either, and
+// its error estimate says so. (One render for all terms.)
+TEST(HardScene, ThinWallLeaksNoLight) {
   const Scene s = load_scene(test::source_path("scenes/hard/thin-wall"));
   const RenderResult r = test::render_checked(s, RenderOptions());
   ASSERT_GT(r.gather_points, 0u);
-  for (int t : {RG_TERM_EMITTED, RG_TERM_DIRECT, RG_TERM_CAUSTIC})
-    EXPECT_EQ(lit_values(r.terms[t]), 0u) << kTermNames[t];
-}
-
-// The global map's k-NN used to take photons from the lit room's floor, ceiling and
-// back wall, 1 mm away and facing the same way, into the dark room's lattice, so every
-// pixel of the indirect term was lit; the visibility star (cl/visibility_star.h) keeps
-// them out.
-TEST(HardScene, ThinWallLeaksNoIndirectLight) {
-  const Scene s = load_scene(test::source_path("scenes/hard/thin-wall"));
-  const RenderResult r = test::render_checked(s, RenderOptions());
-  EXPECT_EQ(lit_values(r.terms[RG_TERM_INDIRECT]), 0u);
+  for (int t = 0; t < RG_NUM_TERMS; ++t) EXPECT_EQ(lit_values(r.terms[t]), 0u) << kTermNames[t];
+  EXPECT_EQ(r.error_estimate.total, 0.0);
 }
 
 // The back wall is wound facing out of the room. The path tracer shades diffuse surfaces

@@ -177,6 +177,7 @@ TEST(Render, CornellBoxTermsMatchReference) {
   // ceiling by the front edge, which look out through the opening; +0.2..+0.5% at
   // --gather-res 512, so it shrinks with the final gather's texel.
   expect_means_match("cornell-box", r, {{RG_TERM_INDIRECT, 0.015}});
+  test::expect_error_estimate_matches(r, test::source_path("scenes/cornell-box"), "cornell-box");
 }
 
 // The irradiance cache (the default) against the full per-point gather on cornell-box
@@ -221,11 +222,16 @@ TEST(Render, CornellCausticsTermsMatchReference) {
   EXPECT_LT(e.caustic, 0.002);
   EXPECT_LT(e.indirect, 0.00026);
   EXPECT_LT(e.total, 0.00052);
-  // indirect +0.2..+0.3%, caustic +0.1..+0.5%. The indirect mean was +1.3..+1.6% while
-  // the gather's rays passed through the spheres' outlines to the walls behind
-  // (gather_resolve.comp's tolerance taken along each triangle's plane:
+  // indirect +0.4..+0.55%, caustic +0.6..+0.75% (seeds 2 and 3: indirect +0.3..+0.5%,
+  // caustic -0.4..0%: the photon maps' own noise in the means, about 0.2% and 0.5%; the
+  // photons' halves for the error estimate, photon_trace.cl, gave this seed another
+  // realization, which had been +0.2..+0.3% and +0.1..+0.5%). The indirect mean was
+  // +1.3..+1.6% while the gather's rays passed through the spheres' outlines to the walls
+  // behind (gather_resolve.comp's tolerance taken along each triangle's plane:
   // FinalGather.DoesNotSeeThroughTheSpheresOutlines).
-  expect_means_match("cornell-caustics", r, {{RG_TERM_CAUSTIC, 0.0075}});
+  expect_means_match("cornell-caustics", r, {{RG_TERM_CAUSTIC, 0.011}, {RG_TERM_INDIRECT, 0.008}});
+  test::expect_error_estimate_matches(r, test::source_path("scenes/cornell-caustics"),
+                                      "cornell-caustics");
 }
 
 // The final gather's indirect term converges as the directions D and the resolution R

@@ -3,12 +3,18 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include <array>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
+#include "host/base/metrics.h"
+#include "host/base/output.h"
 #include "host/opencl/cl_context.h"
 #include "host/render/render.h"
 #include "vk/context.h"
@@ -144,6 +150,30 @@ Scene furnace_box(const std::string& mtl) {
   MemoryFiles f = furnace_scene("", 16, 1);
   f.files["f/f.mtl"] = mtl;
   return load_scene_from(f, "f/scene.json");
+}
+
+void expect_error_estimate_matches(const RenderResult& r, const std::string& scene_dir,
+                                   const std::string& label, bool terms) {
+  std::ifstream in(scene_dir + "/reference/reference.json");
+  ASSERT_TRUE(in) << scene_dir << ": no reference.json";
+  const nlohmann::json noise = nlohmann::json::parse(in).at("noise");
+  for (std::size_t t = 0; t <= kTermNames.size(); ++t) {
+    const bool total = t == kTermNames.size();
+    const std::string name = total ? "total" : kTermNames[t];
+    const double measured =
+        relmse(total ? r.total : r.terms[t], read_image(scene_dir + "/reference/" + name + ".exr"));
+    const double ref_noise = total ? noise.at("mean_relmse_total").get<double>()
+                                   : noise.at("mean_relmse").at(name).get<double>();
+    const double truth = std::max(measured - ref_noise, 0.0);
+    const double est = total ? r.error_estimate.total : r.error_estimate.terms[t];
+    const bool judged = ref_noise <= 0.5 * measured;
+    std::printf("%s: %s error estimate %.3g, true %.3g (measured %.3g, reference noise %.3g)%s\n",
+                label.c_str(), name.c_str(), est, truth, measured, ref_noise,
+                judged ? "" : ", not judged");
+    if (!judged || std::max(truth, est) < 1e-5 || (!total && !terms)) continue;
+    EXPECT_LE(est, 2.0 * truth) << label << " " << name;
+    EXPECT_GE(est, 0.5 * truth) << label << " " << name;
+  }
 }
 
 RenderResult render_checked(const Scene& s, const RenderOptions& o) {

@@ -26,6 +26,16 @@ Scene furnace_box(const std::string& mtl);
 // validation message, no NaN, Inf or negative value in any term (gtest failures).
 RenderResult render_checked(const Scene& s, const RenderOptions& o);
 
+// The render's own error estimate (render_error.h) against its true relMSE, per term and
+// in total: the relMSE against the stored reference in `scene_dir`/reference less the
+// reference's own noise (its reference.json). Each must be within a factor of 2, or both
+// under 1e-5 (a tenth of the smallest error goal, 1e-4); a term whose reference's
+// noise is more than half the relMSE measured against it is not judged (the reference
+// cannot tell the render's error there), and is printed as such. With `terms` false only
+// the total is held to it (the terms are printed).
+void expect_error_estimate_matches(const RenderResult& r, const std::string& scene_dir,
+                                   const std::string& label, bool terms = true);
+
 // The repository's scene folder, e.g. source_path("scenes/cornell-box").
 std::string source_path(const std::string& rel);
 

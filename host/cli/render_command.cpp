@@ -32,6 +32,10 @@ int run_render(const RenderArgs& a, const Common& c) {
   for (const StageTime& s : r.stages)
     std::fprintf(stderr, "%-56s %10.3f %10.3f\n", s.name.c_str(), s.host_seconds, s.device_seconds);
   std::fprintf(stderr, "%-56s %10.3f\n", "total (wall)", r.seconds);
+  std::fprintf(stderr, "estimated relMSE (noise only):");
+  for (std::size_t t = 0; t < kTermNames.size(); ++t)
+    std::fprintf(stderr, " %s %.3g,", kTermNames[t], r.error_estimate.terms[t]);
+  std::fprintf(stderr, " total %.3g\n", r.error_estimate.total);
   std::printf(
       "%s: %dx%d, %u spp + %u in %zu anti-aliased pixels, %zu gather points, %zu light samples, "
       "%zu+%zu photons stored; %.2f s\n",

@@ -112,31 +112,37 @@ std::future<CausticEstimate> start_caustics(const ClContext& cl, const PhotonSta
   return std::async(serial ? std::launch::deferred : std::launch::async, task);
 }
 
+// A stage's irradiance at the gather points (RGB) with its noise (render_error.h).
+struct PointEstimate {
+  std::vector<float> value, noise;
+};
+
 // Direct light: one shadow map a light sample, for the shadowed share of the emitters'
 // exact irradiance while there are no more emissive triangles than samples (then the
 // per-point sum over them costs less than the sample loop).
-std::vector<float> direct_stage(vk::Context& vk, const vk::SceneGeometry& geometry,
-                                const Scene& scene, const SceneArrays& arrays,
-                                const std::vector<RgGatherPoint>& points, const RenderOptions& o,
-                                RenderResult& r, double& device_seconds) {
+PointEstimate direct_stage(vk::Context& vk, const vk::SceneGeometry& geometry, const Scene& scene,
+                           const SceneArrays& arrays, const std::vector<RgGatherPoint>& points,
+                           const RenderOptions& o, RenderResult& r, double& device_seconds) {
   const std::vector<RgLightSample> ls = light_samples(scene, arrays, o.light_samples, o.seed);
   r.light_samples = ls.size();
   const std::vector<DirectEmitter> emitters = direct_emitters(scene, arrays, o.light_samples);
   r.direct_exact_emitters = emitters.size();
   DirectLight direct(vk, geometry, DirectLightSettings{.shadow_res = o.shadow_res});
   Progress bar("shadow maps", static_cast<double>(ls.size()), o.progress);
-  std::vector<float> e =
+  PointEstimate e;
+  e.value =
       direct.irradiance(points, ls, emitters, [&](uint32_t done, uint32_t) { bar.update(done); });
+  e.noise = direct.last_noise();
   bar.finish();
   device_seconds = direct.last_device_seconds();
   return e;
 }
 
 // The final gather over the lattice.
-std::vector<float> gather_stage(vk::Context& vk, const vk::SceneGeometry& geometry,
-                                const Scene& scene, const IrradianceLattice& lattice,
-                                const std::vector<RgGatherPoint>& points, const RenderOptions& o,
-                                RenderResult& r, double& device_seconds) {
+PointEstimate gather_stage(vk::Context& vk, const vk::SceneGeometry& geometry, const Scene& scene,
+                           const IrradianceLattice& lattice,
+                           const std::vector<RgGatherPoint>& points, const RenderOptions& o,
+                           RenderResult& r, double& device_seconds) {
   const std::vector<float> albedo = scene.diffuse_albedo();
   const GatherShading shading{albedo, lattice.tri_first, lattice.tri_level, lattice.tri_back_first,
                               lattice.irradiance};
@@ -154,17 +160,32 @@ std::vector<float> gather_stage(vk::Context& vk, const vk::SceneGeometry& geomet
   r.gather_peak_bytes = c.peak_bytes;
   r.gather_records = c.records;
   device_seconds = c.device_seconds;
-  return std::move(c.irradiance);
+  return {std::move(c.irradiance), std::move(c.noise)};
 }
 
-// Adds weight * albedo / pi * E of every gather point to its pixel.
-void splat(Image& img, const std::vector<RgGatherPoint>& pts, const std::vector<float>& e) {
+// Adds weight * albedo / pi * E of every gather point to its pixel, each point's share
+// times scale[i] if given.
+Image splat(int w, int h, const std::vector<RgGatherPoint>& pts, const std::vector<float>& e,
+            const std::vector<float>* scale = nullptr) {
+  Image img(w, h);
   const float inv_pi = std::numbers::inv_pi_v<float>;
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const RgGatherPoint& g = pts[i];
+    const float f = scale ? (*scale)[i] : 1.0f;
     float* px = img.rgb.data() + 3 * static_cast<std::size_t>(g.pixel);
-    for (int c = 0; c < 3; ++c) px[c] += g.weight[c] * g.albedo[c] * inv_pi * e[3 * i + c];
+    for (int c = 0; c < 3; ++c) px[c] += f * g.weight[c] * g.albedo[c] * inv_pi * e[3 * i + c];
   }
+  return img;
+}
+
+// The term's image and its noise's (the same linear map of the points' values), from the
+// stage's halves and from the pixel samples' (pixel_factors: pixel_half_factors()).
+void splat(RenderResult& r, int term, const std::vector<RgGatherPoint>& pts,
+           const std::vector<float>& pixel_factors, const PointEstimate& e) {
+  const int w = r.total.width, h = r.total.height;
+  r.terms[term] = splat(w, h, pts, e.value);
+  r.noise.stages[term] = splat(w, h, pts, e.noise);
+  r.noise.pixels[term] = splat(w, h, pts, e.value, &pixel_factors);
 }
 
 }  // namespace
@@ -179,6 +200,7 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   check_cache_accuracy(o.gather_cache.accuracy);
   RenderResult r;
   for (Image& t : r.terms) t = Image(w, h);
+  r.total = Image(w, h);
   StageClock clock(r.stages, o.progress);
   double dev = 0.0;
 
@@ -219,6 +241,8 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   GatherSet gs = make_gather_points(cl, cs, scene, primary.hits, primary.samples, w, h, o.gather);
   r.gather_points = gs.points.size();
   r.aovs = first_hit_aovs(scene, primary.hits, primary.samples, w, h);
+  const std::vector<float> pixel_factors = pixel_half_factors(
+      primary.samples, gs.first_point, gs.points.size(), static_cast<std::size_t>(w) * h);
   clock.end(gs.count_seconds + gs.write_seconds);
 
   // The emitted term: lights seen directly or in one reflection exactly per pixel, the
@@ -231,6 +255,7 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   r.terms[RG_TERM_EMITTED] = ei.emitted;
   for (std::size_t i = 0; i < ce.emitted.rgb.size(); ++i)
     r.terms[RG_TERM_EMITTED].rgb[i] += ce.emitted.rgb[i];
+  r.noise.stages[RG_TERM_EMITTED] = ce.noise;  // the emitters' images are exact
   r.emitter_pieces = ei.pieces;
   r.chain_emission_pixels = ce.pixels;
   clock.end(ei.device_seconds + ce.device_seconds);
@@ -241,27 +266,29 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
       start_caustics(cl, photons, gs.points, o.serial, caustic_time);
 
   clock.begin("direct light (shadow maps)");
-  splat(r.terms[RG_TERM_DIRECT], gs.points,
+  splat(r, RG_TERM_DIRECT, gs.points, pixel_factors,
         direct_stage(vk, vk_scene, scene, cs.arrays, gs.points, o, r, dev));
   clock.end(dev);
 
   clock.begin(std::string("final gather (") + gather_method_name(o.gather_method) + ")");
-  splat(r.terms[RG_TERM_INDIRECT], gs.points,
+  splat(r, RG_TERM_INDIRECT, gs.points, pixel_factors,
         gather_stage(vk, vk_scene, scene, photons.lattice, gs.points, o, r, dev));
   clock.end(dev);
 
-  const CausticEstimate caustic = caustics.get();  // runs it now with --serial; rethrows
+  CausticEstimate caustic = caustics.get();  // runs it now with --serial; rethrows
   r.overlap_seconds = seconds_since(overlap_start);
-  if (!caustic.irradiance.empty()) splat(r.terms[RG_TERM_CAUSTIC], gs.points, caustic.irradiance);
+  if (!caustic.irradiance.empty())
+    splat(r, RG_TERM_CAUSTIC, gs.points, pixel_factors,
+          {std::move(caustic.irradiance), std::move(caustic.noise)});
   r.stages.push_back(caustic_time);
 
   clock.begin("composite");
   r.points = std::move(gs.points);
-  r.total = Image(w, h);
   for (const Image& t : r.terms)
     for (std::size_t i = 0; i < t.rgb.size(); ++i) r.total.rgb[i] += t.rgb[i];
   for (float v : r.total.rgb)
     if (!std::isfinite(v)) throw Error("internal error: the render produced NaN or Inf");
+  r.error_estimate = estimate_error(r.terms, r.total, r.noise);
   clock.end(0.0);
   r.seconds = seconds_since(start);
   return r;
@@ -317,6 +344,16 @@ void write_render(const std::string& dir, const Scene& scene, const RenderResult
   j["emitted"] = {{"emitter_pieces", r.emitter_pieces},
                   {"chain_pixels", r.chain_emission_pixels},
                   {"chain_samples", o.gather.emission_samples}};
+  nlohmann::json est;
+  for (std::size_t t = 0; t < kTermNames.size(); ++t)
+    est[kTermNames[t]] = r.error_estimate.terms[t];
+  est["total"] = r.error_estimate.total;
+  est["total_from_stages"] = r.error_estimate.stages;
+  est["total_from_pixels"] = r.error_estimate.pixels;
+  est["what"] =
+      "relMSE of the noise, from halves of each stage's samples and of the pixel samples "
+      "(render_error.h); blur and bias are not in it";
+  j["error_estimate"] = est;
   j["seconds"] = r.seconds;
   for (const StageTime& s : r.stages)
     j["stages"].push_back(

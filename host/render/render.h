@@ -14,6 +14,7 @@
 #include "host/base/image.h"
 #include "host/base/output.h"
 #include "host/opencl/cl_context.h"
+#include "host/render/render_error.h"
 #include "host/scene/scene.h"
 #include "host/stages/gather/final_gather.h"
 #include "host/stages/gather/irradiance_cache.h"
@@ -51,6 +52,8 @@ struct StageTime {
 struct RenderResult {
   TermImages terms;  // emitted, direct, caustic, indirect
   Image total;
+  NoiseImages noise;  // what the error estimate is made of (render_error.h)
+  ErrorEstimate error_estimate;
   std::vector<StageTime> stages;
   std::size_t gather_points = 0, light_samples = 0, aa_pixels = 0;
   std::size_t direct_exact_emitters = 0;  // emitters made exact in the direct term (0: none)

@@ -14,6 +14,12 @@
 // point samples of a large or near light have without bound. In a penumbra E is a ratio
 // estimate: consistent, its bias O(1 / samples). A point whose samples all miss its
 // hemisphere (U = 0) gets 0, as it did from the samples alone.
+//
+// The noise (host/render/render_error.h): the samples of even and of odd index are the
+// two halves of the estimate, each a well-spread set (light_samples.h), and the pass
+// also sums the even half's S and U (the odd half's are the rest). The last batch writes
+// half the difference of the halves' own estimates (each A * S / U over its samples, or
+// its S scaled up without the emitters) into noise[2 i].
 
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.glsl"
@@ -49,6 +55,9 @@ struct Emitter {  // DirectEmitter (direct_light.h): an emissive triangle
 };
 layout(std430, binding = 6) readonly buffer Emitters { Emitter emitters[]; };
 layout(std430, binding = 7) buffer Unshadowed { vec4 unshadowed[]; };
+// Per point: [2i] the even half's shadowed sum, [2i + 1] its unshadowed sum; after the
+// last batch, [2i] the halves' half difference.
+layout(std430, binding = 8) buffer Noise { vec4 noise[]; };
 
 // The test. A shadow map that stores depths must compare them with a bias, and any
 // bias lets light leak under a contact edge for receivers closer than the bias to the
@@ -207,6 +216,7 @@ void main() {
   vec3 x = points[i].pos;
   vec3 nx = points[i].normal;
   vec3 e = vec3(0.0), u = vec3(0.0);
+  vec3 e_even = vec3(0.0), u_even = vec3(0.0);
   for (uint k = 0u; k < pc.count; ++k) {
     uint s = pc.first_sample + k;
     vec3 y = samples[s].pos.xyz;
@@ -220,21 +230,32 @@ void main() {
     float texel = 2.0 * d / float(pc.res);
     vec3 ql = q + nx * (kNormalOffset * texel);  // cos_x > 0: nx points toward y
     vec3 term = samples[s].power.rgb * (cos_l * cos_x / (d * d));
+    // Only the even half's sums: a select, not an indexed array, which the compiler may
+    // spill to memory in this loop.
+    vec3 even = (s & 1u) == 0u ? term : vec3(0.0);
     u += term;
-    if (!occluded(k, dot(fr.t.xyz, ql), dot(fr.b.xyz, ql), dot(fr.n.xyz, ql), y, y + ql, texel))
+    u_even += even;
+    if (!occluded(k, dot(fr.t.xyz, ql), dot(fr.b.xyz, ql), dot(fr.n.xyz, ql), y, y + ql, texel)) {
       e += term;
+      e_even += even;
+    }
   }
   vec3 shadowed = irradiance[i].rgb + e;
+  irradiance[i].rgb = shadowed;
+  e_even += noise[2u * i].rgb;
   if (pc.num_emitters == 0u) {
-    irradiance[i].rgb = shadowed;
+    // The halves' estimates are 2 S_even and 2 S_odd.
+    noise[2u * i].rgb = pc.last_batch != 0u ? 2.0 * e_even - shadowed : e_even;
+    return;
+  }
+  u_even += noise[2u * i + 1u].rgb;
+  if (pc.last_batch == 0u) {
+    noise[2u * i].rgb = e_even;
+    noise[2u * i + 1u].rgb = u_even;
+    unshadowed[i].rgb += u;
     return;
   }
   vec3 unshadowed_sum = unshadowed[i].rgb + u;
-  if (pc.last_batch == 0u) {
-    irradiance[i].rgb = shadowed;
-    unshadowed[i].rgb = unshadowed_sum;
-    return;
-  }
   vec3 exact = vec3(0.0);
   for (uint j = 0u; j < pc.num_emitters; ++j)
     exact += emitters[j].radiance.rgb * projected_solid_angle(x, nx, emitters[j]);
@@ -242,4 +263,14 @@ void main() {
   for (int c = 0; c < 3; ++c)
     r[c] = unshadowed_sum[c] > 0.0 ? exact[c] * (shadowed[c] / unshadowed_sum[c]) : 0.0;
   irradiance[i].rgb = r;
+  // 0 in a channel where a half's samples all miss x's hemisphere: it has no ratio (at
+  // x's horizon, where the light is least).
+  vec3 d;
+  for (int c = 0; c < 3; ++c) {
+    float ue = u_even[c], uo = unshadowed_sum[c] - ue;
+    d[c] = ue > 0.0 && uo > 0.0
+               ? 0.5 * exact[c] * (e_even[c] / ue - (shadowed[c] - e_even[c]) / uo)
+               : 0.0;
+  }
+  noise[2u * i].rgb = d;
 }

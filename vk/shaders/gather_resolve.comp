@@ -16,7 +16,10 @@
 //     state for the direction;
 //   2 peel shade: add the radiance of the state's triangle, reset the state.
 // Both methods add a direction's contribution to irradiance[i] one direction after the
-// other, so their sums are rounded alike and the batching changes nothing.
+// other, so their sums are rounded alike and the batching changes nothing. They also add
+// it to x's noise sum with the sign of its direction's index (noise_halves.glsl): the
+// directions of even and of odd index are each a spherical Fibonacci set of half the
+// count, the halves of the estimate (host/render/render_error.h).
 //
 // With `distances` set, each mode measures instead of shading: irradiance[i].w sums
 // 1 / lambda over the directions whose ray met a surface (the harmonic mean distance to
@@ -27,6 +30,7 @@
 // for it (FinalGather.InverseDistancesMatchCpuRayCastOnCornellBox bounds how often).
 
 #extension GL_GOOGLE_include_directive : require
+#include "noise_halves.glsl"
 #include "shared_types.glsl"
 
 layout(local_size_x = 64) in;
@@ -55,6 +59,7 @@ layout(binding = 7, r32ui) readonly uniform uimage2DArray heads;
 layout(binding = 8) uniform usampler2DArray layers;  // peel keys (depth bits, triangle + 1)
 layout(std430, binding = 9) readonly buffer Nodes { uvec2 nodes[]; };
 layout(std430, binding = 10) buffer Counters { uint counters[]; };  // [0] nodes, [1] longest list
+layout(std430, binding = 11) buffer Noise { vec4 noise[]; };  // rgb: noise_halves.glsl's sum
 
 layout(push_constant) uniform Push {
   uint mode;
@@ -263,6 +268,7 @@ void main() {
   if (pc.mode == kModeLists) {
     if (counters[0] > pc.capacity) return;  // overflow: the host reruns this batch
     vec4 e = irradiance[i];
+    vec3 d = noise[i].rgb;
     uint longest = 0u;
     for (uint k = 0u; k < pc.count; ++k) {
       Frame f = frames[pc.first_dir + k];
@@ -279,12 +285,16 @@ void main() {
       float lambda;
       uint hit = pick(best, best_t, fb, fb_t, lambda);
       if (hit == 0u) continue;
-      if (pc.distances != 0u)
+      if (pc.distances != 0u) {
         e.w += 1.0 / lambda;
-      else
-        e.rgb += (pc.weight * c) * radiance(hit - 1u, p, w, lambda);
+      } else {
+        vec3 l = (pc.weight * c) * radiance(hit - 1u, p, w, lambda);
+        e.rgb += l;
+        d += half_sign(pc.first_dir + k, l);
+      }
     }
     irradiance[i] = e;
+    if (pc.distances == 0u) noise[i].rgb = d;
     if (longest > counters[1]) atomicMax(counters[1], longest);
     return;
   }
@@ -310,9 +320,12 @@ void main() {
     float lambda;
     uint hit = pick(uintBitsToFloat(s.x), s.y, uintBitsToFloat(s.z), s.w, lambda);
     if (hit == 0u) return;
-    if (pc.distances != 0u)
+    if (pc.distances != 0u) {
       irradiance[i].w += 1.0 / lambda;
-    else
-      irradiance[i].rgb += (pc.weight * c) * radiance(hit - 1u, p, w, lambda);
+    } else {
+      vec3 l = (pc.weight * c) * radiance(hit - 1u, p, w, lambda);
+      irradiance[i].rgb += l;
+      noise[i].rgb += half_sign(pc.first_dir, l);
+    }
   }
 }

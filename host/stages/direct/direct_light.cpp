@@ -107,11 +107,11 @@ DirectLight::DirectLight(vk::Context& ctx, const vk::SceneGeometry& geometry,
                                                   raster_layout_.get(), render_pass_.get());
   }
   constexpr VkDescriptorType kBuf = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  // Points, samples, frames, irradiance; the shadow maps; the triangles, the emitters
-  // and the unshadowed sums.
+  // Points, samples, frames, irradiance; the shadow maps; the triangles, the emitters,
+  // the unshadowed sums and the noise.
   accumulate_ = vk::ComputePipeline(
       ctx, "direct_light.comp",
-      {kBuf, kBuf, kBuf, kBuf, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, kBuf, kBuf, kBuf},
+      {kBuf, kBuf, kBuf, kBuf, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, kBuf, kBuf, kBuf, kBuf},
       sizeof(ComputePush));
 }
 
@@ -141,6 +141,7 @@ std::vector<float> DirectLight::irradiance(
     std::span<const DirectEmitter> emitters,
     const std::function<void(uint32_t, uint32_t)>& progress) {
   device_time_ = {};
+  noise_.assign(points.size() * 3, 0.0f);
   if (points.empty() || samples.empty()) return std::vector<float>(points.size() * 3, 0.0f);
   const VkDeviceSize range = ctx_.properties().limits.maxStorageBufferRange;
   if (samples.size() > range / sizeof(RgLightSample) || samples.size() > UINT32_MAX)
@@ -166,7 +167,7 @@ std::vector<float> DirectLight::irradiance(
                          VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
   if (!emitters.empty()) emitter_buf.upload(emitters.data(), emitters.size_bytes());
 
-  vk::PointChunks chunks(ctx_, points, kGroupSize);
+  vk::PointChunks chunks(ctx_, points, kGroupSize, 2);
   std::vector<vk::Buffer> unshadowed;  // per chunk, a zeroed vec4 per point
   for (const vk::PointChunk& chunk : chunks.chunks()) {
     unshadowed.emplace_back(ctx_, chunk.result.size(), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
@@ -186,7 +187,8 @@ std::vector<float> DirectLight::irradiance(
         .storage_image(chunk.set, 4, maps_.array_view())
         .buffer(chunk.set, 5, geometry_.triangles().handle())
         .buffer(chunk.set, 6, emitter_buf.handle())
-        .buffer(chunk.set, 7, unshadowed[c].handle());
+        .buffer(chunk.set, 7, unshadowed[c].handle())
+        .buffer(chunk.set, 8, chunk.noise.handle());
   }
   writes.update(ctx_.device());
 
@@ -202,6 +204,7 @@ std::vector<float> DirectLight::irradiance(
     device_time_.add(timer_.seconds());
     if (progress) progress(first + count, num_samples);
   }
+  noise_ = chunks.read_noise_rgb(0);
   return chunks.read_rgb();
 }
 

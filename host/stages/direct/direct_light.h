@@ -61,6 +61,11 @@ class DirectLight {
   // submissions), or -1 where the queue has no timestamps.
   double last_device_seconds() const { return device_time_.seconds; }
 
+  // Of the last irradiance(), RGB per point: its noise, half the difference of the
+  // estimates from the samples of even and of odd index (light_samples.h makes each a
+  // well-spread set; host/render/render_error.h).
+  const std::vector<float>& last_noise() const { return noise_; }
+
   uint32_t samples_per_batch() const { return batch_; }
 
   struct Frame;  // a light sample's orthonormal frame (direct_light.cpp)
@@ -85,6 +90,7 @@ class DirectLight {
   std::vector<vk::Unique<VkFramebuffer>> framebuffers_;  // one per layer of maps_
   vk::DeviceTimer timer_;
   vk::DeviceTime device_time_;
+  std::vector<float> noise_;
 };
 
 }  // namespace rg

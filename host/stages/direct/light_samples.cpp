@@ -2,6 +2,7 @@
 #include "host/stages/direct/light_samples.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <glm/glm.hpp>
 #include <random>
@@ -41,17 +42,28 @@ std::vector<RgLightSample> light_samples(const Scene& scene, const SceneArrays& 
   std::vector<double> cdf(a.lights.size());
   for (std::size_t i = 0; i < a.lights.size(); ++i)
     cdf[i] = (static_cast<double>(a.lights[i].threshold) + 1.0) / 4294967296.0;
-  std::vector<unsigned> local(a.lights.size(), 0);
+  // Each sample's light (stratified: u increasing in j walks the cdf once).
+  std::vector<std::size_t> light_of(count);
+  for (std::size_t j = 0, l = 0; j < count; ++j) {
+    const double u = (static_cast<double>(j) + pick_shift) / count;
+    while (l + 1 < a.lights.size() && u > cdf[l]) ++l;
+    light_of[j] = l;
+  }
+  // The samples of even and of odd index are the halves the direct term's noise is
+  // measured by (direct_light.comp), so each must be a well-spread set of its own: on
+  // each light, the even ones take the first run of its Halton points and the odd ones
+  // the run after (either run of a Halton sequence is about as well spread as the
+  // other), not alternate points, which base 2 would split into the triangle's halves.
+  std::vector<std::array<unsigned, 2>> next(a.lights.size(), {0, 0});
+  for (unsigned j = 0; j < count; j += 2) ++next[light_of[j]][1];  // the odd run's start
   std::vector<RgLightSample> out;
   out.reserve(count);
-  std::size_t li = 0;
   for (unsigned j = 0; j < count; ++j) {
-    const double u = (j + pick_shift) / count;  // increasing in j: walk the cdf once
-    while (li + 1 < a.lights.size() && u > cdf[li]) ++li;
+    const std::size_t li = light_of[j];
     const RgLight& l = a.lights[li];
     const double p = cdf[li] - (li == 0 ? 0.0 : cdf[li - 1]);
     const RgTriangle& t = a.tris[l.triangle];
-    const unsigned k = local[li]++;
+    const unsigned k = next[li][j % 2]++;
     double h1 = radical_inverse(k + 1, 2) + sx, h2 = radical_inverse(k + 1, 3) + sy;
     h1 -= std::floor(h1);
     h2 -= std::floor(h2);

@@ -199,10 +199,11 @@ void FinalGather::make_pipelines() {
   peel_layout_ =
       vk::create_pipeline_layout(device, peel_set_layout_.get(), raster_stages, sizeof(RasterPush));
   // Points, irradiance, peel state, triangles, shades, lattice, frames; heads, peel
-  // layers; nodes, counters (gather_resolve.comp).
-  resolve_ = vk::ComputePipeline(ctx_, "gather_resolve.comp",
-                                 {kBuf, kBuf, kBuf, kBuf, kBuf, kBuf, kBuf, kImg, kTex, kBuf, kBuf},
-                                 sizeof(ResolvePush));
+  // layers; nodes, counters, noise (gather_resolve.comp).
+  resolve_ =
+      vk::ComputePipeline(ctx_, "gather_resolve.comp",
+                          {kBuf, kBuf, kBuf, kBuf, kBuf, kBuf, kBuf, kImg, kTex, kBuf, kBuf, kBuf},
+                          sizeof(ResolvePush));
 
   const vk::Unique<VkShaderModule> vert = vk::load_shader(ctx_, "gather_ortho.vert");
   const vk::Unique<VkShaderModule> list = vk::load_shader(ctx_, "gather_list.frag");
@@ -257,6 +258,7 @@ std::vector<float> FinalGather::run(const std::vector<RgGatherPoint>& points,
   peak_bytes_ = 0;
   layers_ = 0;
   overflows_ = 0;
+  if (!distances) noise_.assign(points.size() * 3, 0.0f);
   if (points.empty() || directions.empty())
     return std::vector<float>(points.size() * (distances ? 1 : 3), 0.0f);
   const VkDevice device = ctx_.device();
@@ -309,7 +311,7 @@ std::vector<float> FinalGather::run(const std::vector<RgGatherPoint>& points,
   }
   const VkBuffer nodes = lists ? call.nodes.handle() : dummy_.handle();
 
-  call.chunks.emplace(ctx_, points, kGroupSize);
+  call.chunks.emplace(ctx_, points, kGroupSize, 1);
   const auto num_chunks = static_cast<uint32_t>(call.chunks->size());
   call.pool = vk::DescriptorPool(
       device,
@@ -347,7 +349,8 @@ std::vector<float> FinalGather::run(const std::vector<RgGatherPoint>& points,
         .storage_image(chunk.set, 7, heads_.array_view())
         .sampled_image(chunk.set, 8, sampler_.get(), keys_.array_view())
         .buffer(chunk.set, kNodesBinding, nodes)
-        .buffer(chunk.set, 10, counters_.handle());
+        .buffer(chunk.set, 10, counters_.handle())
+        .buffer(chunk.set, 11, chunk.noise.handle());
   }
   writes.update(device);
 
@@ -357,7 +360,9 @@ std::vector<float> FinalGather::run(const std::vector<RgGatherPoint>& points,
     run_lists(call, num_dirs, progress);
   else
     run_peel(call, num_dirs, progress);
-  return distances ? call.chunks->read_w() : call.chunks->read_rgb();
+  if (distances) return call.chunks->read_w();
+  noise_ = call.chunks->read_noise_rgb(0);
+  return call.chunks->read_rgb();
 }
 
 }  // namespace rg

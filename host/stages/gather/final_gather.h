@@ -96,6 +96,10 @@ class FinalGather {
   uint64_t last_peak_bytes() const { return peak_bytes_; }
   uint32_t last_layers() const { return layers_; }
   uint32_t last_overflows() const { return overflows_; }
+  // Of the last irradiance(), RGB per point: its noise, half the difference of the
+  // estimates from the directions of even and of odd index (each a spherical Fibonacci
+  // set of half the count; host/render/render_error.h).
+  const std::vector<float>& last_noise() const { return noise_; }
 
   // The rays' origin offset along the point's normal (world units): one texel.
   float normal_offset() const { return normal_offset_; }
@@ -151,6 +155,7 @@ class FinalGather {
   vk::DeviceTime device_time_;
   uint64_t peak_bytes_ = 0;
   uint32_t layers_ = 0, overflows_ = 0;
+  std::vector<float> noise_;
 };
 
 }  // namespace rg

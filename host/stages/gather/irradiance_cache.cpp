@@ -223,6 +223,7 @@ CachedIrradiance cached_irradiance(FinalGather& gather, const std::vector<RgGath
   CachedIrradiance c;
   if (!cache_runs(settings, directions.size()) || points.empty()) {
     c.irradiance = gather.irradiance(points, directions, progress);
+    c.noise = gather.last_noise();
     c.records = points.size();
     c.device_seconds = gather.last_device_seconds();
     c.layers = gather.last_layers();
@@ -257,6 +258,9 @@ CachedIrradiance cached_irradiance(FinalGather& gather, const std::vector<RgGath
   c.layers = std::max(c.layers, gather.last_layers());
   c.peak_bytes = std::max(c.peak_bytes, gather.last_peak_bytes());
   c.irradiance = interpolate_records(points, radii, records, e, settings.accuracy);
+  // The interpolation is linear in the records' values, so the halves' difference
+  // interpolates alike (what it measures is the records' noise, not the interpolation's).
+  c.noise = interpolate_records(points, radii, records, gather.last_noise(), settings.accuracy);
   c.records = records.size();
   return c;
 }

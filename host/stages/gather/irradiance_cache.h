@@ -61,6 +61,7 @@ std::vector<float> interpolate_records(const std::vector<RgGatherPoint>& points,
 
 struct CachedIrradiance {
   std::vector<float> irradiance;  // RGB per point
+  std::vector<float> noise;       // FinalGather::last_noise(), interpolated like the values
   std::size_t records = 0;
   double device_seconds = 0.0;  // pilot and records' gathers (-1: the queue has no timestamps)
   uint32_t layers = 0;          // FinalGather::last_layers(), the larger of the two gathers'

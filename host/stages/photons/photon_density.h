@@ -47,8 +47,12 @@ struct DensitySettings {
 
 struct DensityResult {
   std::vector<float> irradiance;  // RGB per query
-  std::vector<int> found;         // neighbours used per query
-  double kernel_seconds = 0.0;    // device time (OpenCL profiling)
+  // Its noise, RGB per query: half the difference of the estimates from the map's two
+  // halves (its photons of even and of odd path index), at the full estimate's radius
+  // and area (host/render/render_error.h).
+  std::vector<float> noise;
+  std::vector<int> found;       // neighbours used per query
+  double kernel_seconds = 0.0;  // device time (OpenCL profiling)
 };
 
 class PhotonDensity {

@@ -46,6 +46,7 @@ PhotonStage run_photon_stage(const ClContext& cl, const ClScene& cs, const Scene
 
 struct CausticEstimate {
   std::vector<float> irradiance;  // RGB per query; empty when the scene has no caustic map
+  std::vector<float> noise;       // RGB per query: the estimates' (DensityResult's), summed
   double device_seconds = 0.0;
 };
 

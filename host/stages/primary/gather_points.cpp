@@ -104,6 +104,7 @@ GatherSet make_gather_points(const ClContext& cl, const ClScene& cs, const Scene
            cam_buf, prm, tex, smp, off, pts);
   out.write_seconds = cl.run(kw, n);
   if (total) cl.read(pts, out.points.data(), total * sizeof(RgGatherPoint));
+  out.first_point = std::move(offsets);
   return out;
 }
 
@@ -115,6 +116,7 @@ ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene
     throw Error("internal error: chain emission needs one texel per camera sample");
   ChainEmission out;
   out.emitted = Image(width, height);
+  out.noise = Image(width, height);
   const std::size_t npx = static_cast<std::size_t>(width) * height;
   std::vector<std::uint8_t> specular(npx, 0);
   for (std::size_t i = 0; i < texels.size(); ++i) {
@@ -136,16 +138,18 @@ ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene
   ClMem prm = cl.buffer(sizeof p, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &p);
   ClMem px = cl.upload(pixels);
   ClMem jit = cl.upload(pixel_jitter(gs.emission_samples, seed ^ 0x5eedu));
-  ClMem em = cl.buffer(pixels.size() * 4 * sizeof(float), CL_MEM_WRITE_ONLY);
+  ClMem em = cl.buffer(pixels.size() * 8 * sizeof(float), CL_MEM_WRITE_ONLY);
   const rg_u32 spp = gs.emission_samples;
   set_args(k, cs.tris, cs.nodes, cs.prim_index, cs.scene_to_bvh, cs.tri_material, cs.materials,
            cam_buf, prm, px, jit, spp, static_cast<rg_u32>(seed), em);
   out.device_seconds = cl.run(k, pixels.size());
-  std::vector<float> e(4 * pixels.size());
+  std::vector<float> e(8 * pixels.size());
   cl.read(em, e.data(), e.size() * sizeof(float));
   for (std::size_t i = 0; i < pixels.size(); ++i)
-    for (int c = 0; c < 3; ++c)
-      out.emitted.rgb[3 * static_cast<std::size_t>(pixels[i]) + c] = e[4 * i + c];
+    for (int c = 0; c < 3; ++c) {
+      out.emitted.rgb[3 * static_cast<std::size_t>(pixels[i]) + c] = e[8 * i + c];
+      out.noise.rgb[3 * static_cast<std::size_t>(pixels[i]) + c] = e[8 * i + 4 + c];
+    }
   return out;
 }
 

@@ -24,11 +24,13 @@ struct GatherSettings {
 
 struct GatherSet {
   std::vector<RgGatherPoint> points;                // by texel, then along each texel's chain
+  std::vector<rg_u32> first_point;                  // per camera sample (texel), its first point
   double count_seconds = 0.0, write_seconds = 0.0;  // device time of the two launches
 };
 
 struct ChainEmission {
   Image emitted;           // per pixel: the mean over its sub-pixel samples
+  Image noise;             // per pixel: its halves' half difference (render_error.h)
   std::size_t pixels = 0;  // pixels sampled
   double device_seconds = 0.0;
 };

@@ -1,0 +1,62 @@
+// The render's estimate of its own error, without a reference. Two sources of error are
+// split into halves, and for each the render keeps, per term, an image D of half the
+// difference of the two halves' estimates:
+//  - the stages: each stage's estimate at a gather point sums its samples (light samples,
+//    gather directions, photons by path), and those of even and of odd index are the
+//    halves, each a well-spread set of its own; the stage returns its D per point and the
+//    render splats it like the values. The terms' streams are independent, so the total's
+//    D is the sum of the terms';
+//  - the pixel samples: in a pixel with two or more camera samples (selective AA, or
+//    --spp), those of even and of odd rank (each a run of one Kronecker sequence). Shared
+//    by all terms, so for the total too their D's add first.
+//
+// The variance V(N) of an estimate of N samples is not E[D^2] here, as it would be for
+// independent halves: the halves of one stratified set interleave. For halves of equal
+// variance, V(N) = V(N/2) - E[D^2] exactly; where V falls as N^-p, that is V(N) = E[D^2]
+// / (2^p - 1). p is 1 for independent samples and about 2 for well-stratified ones with
+// edges (the shadows, silhouettes and caustics that carry our error); measured on the
+// Cornell box by halving each budget, the light samples give 1.0 to 1.5 and the gather
+// directions 1.1 to 1.8 (render_error.cpp). So the estimate takes p = 1.5, off by at most
+// a factor 1.8 either way for any p in [1, 2]. (Measuring p per render from quarters did
+// not work: a spherical Fibonacci set's every fourth point is no longer well spread, so
+// its quarters' differences overstate p.)
+//
+// Each source's relMSE is then the mean of D^2 / (2^1.5 - 1), weighted as relmse()
+// weighs (metrics.h, with the render's own value in place of the reference's), and the
+// sources' relMSEs add. It sees noise only: the density estimates' blur, the bias of the
+// lattice, and the error of pixels sampled once (edges the AA mask misses) are not in it.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "cl/shared_types.h"
+#include "host/base/image.h"
+#include "host/base/output.h"
+
+namespace rg {
+
+struct ErrorEstimate {
+  std::array<double, RG_NUM_TERMS> terms{};  // relMSE per term, in RG_TERM_* order
+  double total = 0.0;
+  // The total's share from each source.
+  double stages = 0.0, pixels = 0.0;
+};
+
+// Per term, each source's D; an empty image where a term has none from the source (the
+// emitted term), which counts as 0.
+struct NoiseImages {
+  TermImages stages, pixels;
+};
+
+ErrorEstimate estimate_error(const TermImages& terms, const Image& total, const NoiseImages& noise);
+
+// Per gather point, the factor that turns its share of its pixel into its share of the
+// pixel samples' D, for a pixel of n >= 2 samples (in the order of `samples`) of which
+// n_A have even rank and n_B odd: +n / (2 n_A) for even rank, -n / (2 n_B) for odd; 0 in
+// a pixel of one sample. first_point: per sample, its first gather point (GatherSet).
+std::vector<float> pixel_half_factors(const std::vector<RgCameraSample>& samples,
+                                      const std::vector<rg_u32>& first_point,
+                                      std::size_t num_points, std::size_t num_pixels);
+
+}  // namespace rg
