@@ -1,8 +1,8 @@
 // The render's estimate of its own error (host/render/render_error.h): that each stage's
 // noise is the halves' half difference it claims to be, computed from the halves run on
 // their own; the pixel samples' factors; and the estimate against the true error on the
-// Cornell scenes and four hard scenes at twice the default light samples, directions and
-// AA samples (at the defaults, every scene with a reference checks it in its own test:
+// Cornell box and two hard scenes at twice the default light samples, directions and AA
+// samples (at the defaults, every scene with a reference checks it in its own test:
 // test::expect_error_estimate_matches).
 #include <gtest/gtest.h>
 
@@ -129,6 +129,7 @@ TEST(ErrorEstimate, PixelFactorsGiveTheHalvesDifference) {
 
 struct EstimateCase {
   const char* scene;  // under scenes/
+  int size = 0;       // the image's width and height (0: the scene's)
 };
 
 // For gtest's test names and messages: the scene, not the struct's bytes.
@@ -140,11 +141,16 @@ class ErrorEstimateAtTwiceTheBudgets : public ::testing::TestWithParam<EstimateC
 
 // At twice the defaults' light samples, directions and AA samples, the estimated total
 // relMSE is within a factor of 2 of the true one (the terms are printed: where a term's
-// error is mostly bias, which the estimate does not see, it may fall below half).
+// error is mostly bias, which the estimate does not see, it may fall below half). The
+// Cornell box at 128x128, against its reference box-filtered, and two hard scenes whose
+// error is mostly direct light and mostly caustic: what the suite's time allows (every
+// scene at this setting and at the defaults, cornell-caustics among them: the closing
+// note of issue 15).
 TEST_P(ErrorEstimateAtTwiceTheBudgets, TotalWithinAFactorOfTwo) {
   const std::string dir = test::source_path(std::string("scenes/") + GetParam().scene);
   const Scene s = load_scene(dir);
   RenderOptions o;
+  o.width = o.height = GetParam().size;
   o.light_samples = 128;
   o.directions = 512;
   o.aa.extra = 16;
@@ -152,17 +158,16 @@ TEST_P(ErrorEstimateAtTwiceTheBudgets, TotalWithinAFactorOfTwo) {
   test::expect_error_estimate_matches(r, dir, GetParam().scene, /*terms=*/false);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Scenes, ErrorEstimateAtTwiceTheBudgets,
-    ::testing::Values(EstimateCase{"cornell-box"}, EstimateCase{"cornell-caustics"},
-                      EstimateCase{"hard/large-light"}, EstimateCase{"hard/tir-slab"},
-                      EstimateCase{"hard/mirror-mirror"}, EstimateCase{"hard/grazing-light"}),
-    [](const ::testing::TestParamInfo<EstimateCase>& i) {
-      std::string n;
-      for (const char* c = i.param.scene; *c; ++c)
-        if (std::isalnum(static_cast<unsigned char>(*c))) n += *c;
-      return n;
-    });
+INSTANTIATE_TEST_SUITE_P(Scenes, ErrorEstimateAtTwiceTheBudgets,
+                         ::testing::Values(EstimateCase{"cornell-box", 128},
+                                           EstimateCase{"hard/large-light"},
+                                           EstimateCase{"hard/tir-slab"}),
+                         [](const ::testing::TestParamInfo<EstimateCase>& i) {
+                           std::string n;
+                           for (const char* c = i.param.scene; *c; ++c)
+                             if (std::isalnum(static_cast<unsigned char>(*c))) n += *c;
+                           return n;
+                         });
 
 }  // namespace
 }  // namespace rg

@@ -160,10 +160,15 @@ void expect_error_estimate_matches(const RenderResult& r, const std::string& sce
   for (std::size_t t = 0; t <= kTermNames.size(); ++t) {
     const bool total = t == kTermNames.size();
     const std::string name = total ? "total" : kTermNames[t];
-    const double measured =
-        relmse(total ? r.total : r.terms[t], read_image(scene_dir + "/reference/" + name + ".exr"));
-    const double ref_noise = total ? noise.at("mean_relmse_total").get<double>()
-                                   : noise.at("mean_relmse").at(name).get<double>();
+    Image ref = read_image(scene_dir + "/reference/" + name + ".exr");
+    // A render smaller by an integer factor f: the reference box-filtered to its size,
+    // whose pixels then average f^2 of the reference's, with about 1/f^2 of their noise.
+    const int f = ref.width / std::max(r.total.width, 1);
+    if (f > 1) ref = downsample(ref, f);
+    const double measured = relmse(total ? r.total : r.terms[t], ref);
+    const double ref_noise = (total ? noise.at("mean_relmse_total").get<double>()
+                                    : noise.at("mean_relmse").at(name).get<double>()) /
+                             (f * f);
     const double truth = std::max(measured - ref_noise, 0.0);
     const double est = total ? r.error_estimate.total : r.error_estimate.terms[t];
     const bool judged = ref_noise <= 0.5 * measured;

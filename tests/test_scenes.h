@@ -32,7 +32,8 @@ RenderResult render_checked(const Scene& s, const RenderOptions& o);
 // under 1e-5 (a tenth of the smallest error goal, 1e-4); a term whose reference's
 // noise is more than half the relMSE measured against it is not judged (the reference
 // cannot tell the render's error there), and is printed as such. With `terms` false only
-// the total is held to it (the terms are printed).
+// the total is held to it (the terms are printed). A render smaller than the reference
+// by an integer factor is compared with the reference box-filtered to its size.
 void expect_error_estimate_matches(const RenderResult& r, const std::string& scene_dir,
                                    const std::string& label, bool terms = true);
 
