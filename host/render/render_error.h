@@ -18,8 +18,9 @@
 // Cornell box by halving each budget, the light samples give 1.0 to 1.5 and the gather
 // directions 1.1 to 1.8 (render_error.cpp). So the estimate takes p = 1.5, off by at most
 // a factor 1.8 either way for any p in [1, 2]. The photons are the exception, p = 1: a
-// k-NN estimate's noise is set by its k, not by the photon count (the caustic estimate of
-// cornell-caustics stays at 8.6e-5 from 250k to 4M caustic photons), and its halves are
+// k-NN estimate's noise is set by its k, not by the photon count (on cornell-caustics the
+// caustic term's mean weighted D^2 moves by under 1.2% from 250k to 4M caustic photons,
+// while the other budgets' falls as N^-p), and its halves are
 // two thinnings of the photons in its ball, independent for a Poisson process. (Measuring
 // p per render from quarters did not work: a spherical Fibonacci set's every fourth point
 // is no longer well spread, so its quarters' differences overstate p.)
