@@ -61,8 +61,8 @@ std::vector<float> PointChunks::read_w() const {
                       [](const PointChunk& c) -> const Buffer& { return c.result; });
 }
 
-std::vector<float> PointChunks::read_noise_rgb(uint32_t k) const {
-  return read_strided(chunks_, total_, 3, 4 * std::size_t{noise_vec4s_}, 4 * std::size_t{k},
+std::vector<float> PointChunks::read_noise_rgb() const {
+  return read_strided(chunks_, total_, 3, 4 * std::size_t{noise_vec4s_}, 0,
                       [](const PointChunk& c) -> const Buffer& { return c.noise; });
 }
 

@@ -53,9 +53,8 @@ class PointChunks {
   std::vector<float> read_rgb() const;
   // The fourth float of each point's result, in the caller's order.
   std::vector<float> read_w() const;
-  // The first three floats of the k-th vec4 of each point's noise block, in the caller's
-  // order.
-  std::vector<float> read_noise_rgb(uint32_t k) const;
+  // The first three floats of each point's noise block, in the caller's order.
+  std::vector<float> read_noise_rgb() const;
 
  private:
   std::size_t total_ = 0;

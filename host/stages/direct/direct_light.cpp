@@ -204,7 +204,7 @@ std::vector<float> DirectLight::irradiance(
     device_time_.add(timer_.seconds());
     if (progress) progress(first + count, num_samples);
   }
-  noise_ = chunks.read_noise_rgb(0);
+  noise_ = chunks.read_noise_rgb();
   return chunks.read_rgb();
 }
 

@@ -361,7 +361,7 @@ std::vector<float> FinalGather::run(const std::vector<RgGatherPoint>& points,
   else
     run_peel(call, num_dirs, progress);
   if (distances) return call.chunks->read_w();
-  noise_ = call.chunks->read_noise_rgb(0);
+  noise_ = call.chunks->read_noise_rgb();
   return call.chunks->read_rgb();
 }
 
