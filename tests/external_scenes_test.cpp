@@ -38,17 +38,16 @@ void PrintTo(const ExternalCase& c, std::ostream* os) {
 // the pixel centres and the emitters exact, it is within 0.3% (figures below, before
 // in brackets).
 const ExternalCase kExternal[] = {
-    // Four ASCII PLYs, z up, materials in the JSON. Measured: total 0.00055 (0.0011);
-    // direct +0.09..0.14% (+0.8..1.0%), indirect +0.4..1.9%.
-    {"luxcore-cornell", 0.0009, {{RG_TERM_INDIRECT, 0.025}}},
+    // Four ASCII PLYs, z up, materials in the JSON. Measured: total 0.00048 (0.0011);
+    // direct +0.09..0.14% (+0.8..1.0%), indirect -0.4..+0.5% (+0.4..1.9% while the final
+    // gather's rays started a texel off the surface and took planes met past the open
+    // front's rim for hits: final_gather.cpp, closed_edges.h).
+    {"luxcore-cornell", 0.00075},
     // OBJ/MTL with negative indices and a face doubled on itself. Measured: total
-    // 0.00054 (0.00154); direct -0.1..-0.3% (+1.55..1.86%), indirect +1.3..1.8%, total
-    // +0.2..+0.4% (+0.7..0.84%). The indirect mean was +0.3..0.9% while the doubled face
-    // and the light under the ceiling had their area counted twice
-    // (stacked_surfaces.h), which hid the final gather's bias: most of it on the short
-    // block's face toward the open front (+10%, as in scenes/cornell-box) and on the
-    // ceiling by the front edge, both of which look out through the opening.
-    {"mcguire-cornellbox-original", 0.0009, {{RG_TERM_INDIRECT, 0.0275}}},
+    // 0.00050 (0.00154); direct -0.1..-0.3% (+1.55..1.86%), indirect +0.4..+0.6%
+    // (+1.0..1.5% as above; +1.3..1.8% before the stacked surfaces' area was counted
+    // once, stacked_surfaces.h), total +0.0..+0.1% (+0.7..0.84%).
+    {"mcguire-cornellbox-original", 0.00075},
 };
 
 class ExternalScene : public ::testing::TestWithParam<ExternalCase> {};

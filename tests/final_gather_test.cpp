@@ -272,29 +272,49 @@ TEST(FinalGather, FurnaceGivesAlbedoTimesIrradiance) {
   EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
 }
 
-// Whether the 16 rays parallel to o + t w, shifted by one and by two texels around it
-// (8 each, started as far above x's plane, normal n, as o is), all meet the triangle
-// the centre ray meets (or all miss): no silhouette or edge within the two texels that
-// x's texel and the fallback texels next to it reach (gather_resolve.comp).
-bool clean_pair(const std::vector<RgTriangle>& tris, D3 o, D3 w, D3 n, double texel, int triangle) {
+// The ray the gather traces (FinalGather::irradiance): from x along w, the nearest
+// triangle met but those whose plane holds x (its own, a coplanar neighbour) and those
+// met from behind within `offset` (a neighbour's plane past a convex edge next to x),
+// with gather_resolve.comp's test for "in the plane": within 1e-4 of the offset (a texel).
+CpuHit gather_cast(const std::vector<RgTriangle>& tris, D3 x, D3 w, double offset) {
+  CpuHit best;
+  for (std::size_t i = 0; i < tris.size(); ++i) {
+    const RgTriangle& t = tris[i];
+    const std::optional<CpuHit> h = ray_triangle(t, x, w);
+    if (!h || !(h->t > 0.0) || (best.t >= 0.0 && h->t >= best.t)) continue;
+    const D3 v0 = d3(t.v0), nt = cross(sub(d3(t.v1), v0), sub(d3(t.v2), v0));
+    const double len = std::sqrt(dot(nt, nt));
+    if (std::abs(dot(nt, sub(x, v0))) <= 1e-4 * offset * len) continue;
+    if (dot(nt, w) > 0.0 && h->t < offset) continue;
+    best = {static_cast<int>(i), h->t, h->b1, h->b2};
+  }
+  return best;
+}
+
+// Whether the 16 rays parallel to x + t w, shifted by one and by two texels around it
+// (8 each, started in x's plane, normal n), all meet the triangle the centre ray meets
+// (or all miss): no silhouette or edge within the two texels that x's texel and the
+// fallback texels next to it reach (gather_resolve.comp).
+bool clean_pair(const std::vector<RgTriangle>& tris, D3 o, D3 w, D3 n, double texel, double offset,
+                int triangle) {
   const D3 helper = std::abs(w[0]) < 0.9 ? D3{1, 0, 0} : D3{0, 1, 0};
   const D3 r = normalized(cross(w, helper)), u = cross(w, r);
   const double c = dot(n, w);
   for (int k = 0; k < 16; ++k) {
     const double ang = k * std::numbers::pi / 4.0, reach = (k < 8 ? 1.0 : 2.0) * texel;
     D3 shift = add(mul(r, reach * std::cos(ang)), mul(u, reach * std::sin(ang)));
-    shift = add(shift, mul(w, -dot(n, shift) / c));  // as far above x's plane as x' is
-    if (cpu_cast(tris, add(o, shift), w).triangle != triangle) return false;
+    shift = add(shift, mul(w, -dot(n, shift) / c));  // in x's plane
+    if (gather_cast(tris, add(o, shift), w, offset).triangle != triangle) return false;
   }
   return true;
 }
 
 // (b) The Cornell box against CPU ray casting, one direction at a time so every
 // (point, direction) pair is compared: 200 points on its surfaces, 64 directions, a
-// smooth lattice. The reference casts from the same origin x' = x + offset n (the
-// estimator's definition) in double over all triangles. A pair is "clean" when rays
-// parallel to it, shifted by one and by two texels (8 each around it, started as far
-// above x's plane as x' is) all hit the same triangle as the centre ray (or all miss): no
+// smooth lattice. The reference casts the estimator's ray (gather_cast()) in double
+// over all triangles. A pair is "clean" when rays parallel to it, shifted by one and
+// by two texels (8 each around it, started in x's plane) all hit the same triangle as
+// the centre ray (or all miss): no
 // silhouette or edge within two texels (the reach of x's texel and of the fallback texels next to
 // it, gather_resolve.comp). Clean pairs must agree to 1e-3 relative; all but 1% of all pairs must
 // agree.
@@ -324,8 +344,8 @@ TEST(FinalGather, MatchesCpuRayCastOnCornellBox) {
         const double c = dot(n, w);
         if (c <= 0.0) continue;
         ++pairs;
-        const D3 o = add(d3(points[i].pos), mul(n, offset));
-        const CpuHit h = cpu_cast(tris, o, w);
+        const D3 o = d3(points[i].pos);
+        const CpuHit h = gather_cast(tris, o, w, offset);
         double want = 0.0;  // channel 0
         if (h.triangle >= 0) {
           const RgTriangle& t = tris[static_cast<std::size_t>(h.triangle)];
@@ -335,7 +355,7 @@ TEST(FinalGather, MatchesCpuRayCastOnCornellBox) {
                    lattice.at(h.triangle, static_cast<float>(h.b1), static_cast<float>(h.b2)).x;
         }
         lit += want > 0.0;
-        const bool is_clean = clean_pair(tris, o, w, n, texel, h.triangle);
+        const bool is_clean = clean_pair(tris, o, w, n, texel, offset, h.triangle);
         const double got = e[3 * i];
         const double err = std::abs(got - want) / std::max(want, 1e-3);
         sum_gpu[i] += got;
@@ -400,11 +420,11 @@ TEST(FinalGather, InverseDistancesMatchCpuRayCastOnCornellBox) {
           continue;
         }
         ++pairs;
-        const D3 o = add(d3(points[i].pos), mul(n, offset));
-        const CpuHit h = cpu_cast(tris, o, w);
+        const D3 o = d3(points[i].pos);
+        const CpuHit h = gather_cast(tris, o, w, offset);
         const double want = h.triangle >= 0 ? 1.0 / h.t : 0.0;
         hits += h.triangle >= 0;
-        const bool is_clean = clean_pair(tris, o, w, n, texel, h.triangle);
+        const bool is_clean = clean_pair(tris, o, w, n, texel, offset, h.triangle);
         const double got = inv[i];
         // Where the ray leaves the scene, x's texel may still hold a plane it meets
         // outside its triangle (plane-only, within a texel of an edge): nearer than
@@ -458,7 +478,7 @@ TEST(FinalGather, DoesNotSeeThroughTheSpheresOutlines) {
     for (std::size_t i = 0; i < points.size(); ++i) {
       const D3 n = d3(points[i].normal);
       if (dot(n, w) <= 0.0) continue;
-      const CpuHit h = cpu_cast(tris, add(d3(points[i].pos), mul(n, offset)), w);
+      const CpuHit h = gather_cast(tris, d3(points[i].pos), w, offset);
       if (h.triangle < 0 || s.diffuse[static_cast<std::size_t>(h.triangle)]) continue;
       ++on_sphere;
       leaked += e[3 * i] > 0.0f;

@@ -71,17 +71,20 @@ const HardCase kCases[] = {
                                             // from the wall
     {"tir-slab", {{kTotal, 0.002}}},        // 0.0018 (0.0060; 0.0035 at caustic k 64: its caustic
                                             // estimate's noise)
-    // Not yet at the goal: 0.0020 (0.0082; 0.0023 at caustic k 64); emitted 0.0014 from
-    // the 64 chains a pixel through two glass spheres, caustic 0.0020.
-    {"nested-glass", {{kTotal, 0.003}}, {{RG_TERM_CAUSTIC, 0.015}}},  // -0.9..-1.0%
-    {"camera-in-glass", {{kTotal, 0.0009}}},                          // 0.00061 (0.0017)
-    {"mirror-mirror", {{kTotal, 0.0017}}},  // 0.0011 (0.0034): chains cut at depth 16 or
-                                            // weight 1e-3
-    {"degenerate",
-     {{kTotal, 0.0011}},            // 0.00072 (0.0013): zero-area, needle, duplicate,
-                                    // non-manifold
-     {{RG_TERM_INDIRECT, 0.015}}},  // +0.6..+1.0% (-2.0..-3.0% before the coplanar fix:
-                                    // its duplicate triangles' area was counted twice)
+    // 0.00198 (0.0082; 0.0023 at caustic k 64); emitted 0.0014 from the 64 chains a pixel
+    // through two glass spheres, caustic 0.0020. The bound is left above the goal: 1%
+    // over what it measures. Indirect mean -0.4..-0.6% (-0.7..-1.0% while the gather's
+    // rays started a texel off the surface: final_gather.cpp); caustic -0.2..0%.
+    {"nested-glass", {{kTotal, 0.003}}},
+    {"camera-in-glass", {{kTotal, 0.0009}}},  // 0.00061 (0.0017)
+    {"mirror-mirror", {{kTotal, 0.0017}}},    // 0.0011 (0.0034): chains cut at depth 16 or
+                                              // weight 1e-3
+    // 0.00088 (0.0013): zero-area, needle, duplicate, non-manifold. It was 0.00072 while
+    // the gather's rays started a texel off the surface, which hid part of the fin's
+    // 120-degree apex: the pixels along it read 0.31 against the reference's 0.16..0.24
+    // (0.27 then, 0.25 at gather res 512). Indirect mean +0.1..+0.3% (+0.6..+1.0% then,
+    // -2.0..-3.0% while its duplicate triangles' area was counted twice).
+    {"degenerate", {{kTotal, 0.0011}}},
 };
 
 // For gtest's test names and messages: the scene, not the struct's bytes.

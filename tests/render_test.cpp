@@ -172,11 +172,10 @@ TEST(Render, CornellBoxTermsMatchReference) {
   EXPECT_LT(e.indirect, 0.00045);
   EXPECT_LT(e.indirect, prov);
   EXPECT_LT(e.total, 0.00042);
-  // +0.5..+0.9% (+0.3..+0.8% with the light's area counted twice, stacked_surfaces.h):
-  // most of it on the short block's face toward the open front (+10%) and on the
-  // ceiling by the front edge, which look out through the opening; +0.2..+0.5% at
-  // --gather-res 512, so it shrinks with the final gather's texel.
-  expect_means_match("cornell-box", r, {{RG_TERM_INDIRECT, 0.015}});
+  // The indirect mean, seeds 1 to 3: -0.25..+0.2%. It was +0.5..+0.9% while the gather's
+  // rays started a texel off the surface (final_gather.cpp's kNormalOffsetTexels) and
+  // took planes met beyond the open front's rim for hits (closed_edges.h).
+  expect_means_match("cornell-box", r);
   test::expect_error_estimate_matches(r, test::source_path("scenes/cornell-box"), "cornell-box");
 }
 
@@ -222,14 +221,12 @@ TEST(Render, CornellCausticsTermsMatchReference) {
   EXPECT_LT(e.caustic, 0.002);
   EXPECT_LT(e.indirect, 0.00026);
   EXPECT_LT(e.total, 0.00052);
-  // indirect +0.4..+0.55%, caustic +0.6..+0.75% (seeds 2 and 3: indirect +0.3..+0.5%,
-  // caustic -0.4..0%: the photon maps' own noise in the means, about 0.2% and 0.5%; the
-  // photons' halves for the error estimate, photon_trace.cl, gave this seed another
-  // realization, which had been +0.2..+0.3% and +0.1..+0.5%). The indirect mean was
-  // +1.3..+1.6% while the gather's rays passed through the spheres' outlines to the walls
-  // behind (gather_resolve.comp's tolerance taken along each triangle's plane:
+  // caustic +0.6..+0.75% (seeds 2 and 3: -0.4..+0.1%: the caustic map's own noise in
+  // the mean, about 0.5%). The indirect mean, seeds 1 to 3, is -0.3..+0.1% (it was
+  // +0.3..+0.55% while the gather's rays started a texel off the surface, and
+  // +1.3..+1.6% while they passed through the spheres' outlines to the walls behind:
   // FinalGather.DoesNotSeeThroughTheSpheresOutlines).
-  expect_means_match("cornell-caustics", r, {{RG_TERM_CAUSTIC, 0.011}, {RG_TERM_INDIRECT, 0.008}});
+  expect_means_match("cornell-caustics", r, {{RG_TERM_CAUSTIC, 0.011}});
   test::expect_error_estimate_matches(r, test::source_path("scenes/cornell-caustics"),
                                       "cornell-caustics");
 }

@@ -5,6 +5,8 @@
 
 #include <vector>
 
+#include <glm/glm.hpp>
+
 #include "cl/shared_types.h"
 
 namespace rg {
@@ -26,5 +28,28 @@ struct Bvh {
 };
 
 Bvh build_bvh(const std::vector<RgTriangle>& tris);
+
+// Calls f(i) for every primitive i (its index in what the BVH was built over) whose
+// leaf's box meets [lo, hi]: a superset of the primitives whose own boxes meet it.
+template <class F>
+void for_each_near(const Bvh& bvh, glm::dvec3 lo, glm::dvec3 hi, F&& f) {
+  if (bvh.nodes.empty()) return;
+  int stack[Bvh::kMaxDepth + 4];
+  int sp = 0, node = 0;
+  for (;;) {
+    const RgBvhNode& nd = bvh.nodes[static_cast<std::size_t>(node)];
+    const bool meets = nd.bmin[0] <= hi.x && nd.bmax[0] >= lo.x && nd.bmin[1] <= hi.y &&
+                       nd.bmax[1] >= lo.y && nd.bmin[2] <= hi.z && nd.bmax[2] >= lo.z;
+    if (meets && nd.count == 0) {
+      stack[sp++] = nd.offset;
+      node = node + 1;
+      continue;
+    }
+    if (meets)
+      for (int k = 0; k < nd.count; ++k) f(bvh.prim_index[static_cast<std::size_t>(nd.offset + k)]);
+    if (sp == 0) return;
+    node = stack[--sp];
+  }
+}
 
 }  // namespace rg

@@ -38,7 +38,8 @@ layout(local_size_x = 64) in;
 struct Shade {       // per scene triangle
   vec4 albedo;       // rgb: albedo (0 for mirror and glass)
   uvec4 lattice;     // x: first lattice sample, y: level n (0: no lattice), z: first
-                     // sample of the back face's lattice (RG_NO_LATTICE: none)
+                     // sample of the back face's lattice (RG_NO_LATTICE: none), w: the
+                     // edges that close a corner (host/stages/gather/closed_edges.h)
 };
 struct Frame {  // a direction's view, the floats gather_ortho.vert projected with
   vec4 right;
@@ -123,28 +124,54 @@ bool beats(float la, uint ka, float lb, uint kb) {
   return la < lb || (la == lb && (ka & ~kFlags) < (kb & ~kFlags));
 }
 
+// Whether the point of t's plane at barycentrics (b1, b2) lies beyond an edge of t that
+// closes no corner on x's side (closed_edges.h: bit k for the edge opposite vertex k,
+// the front side's three bits, then the back's). A plane met there is no stand-in for
+// anything: the ray left through an opening or passed a convex edge.
+bool beyond_open_edge(uint t, float b1, float b2, bool front) {
+  uint closed = (shades[t].lattice.w >> (front ? 0u : 3u)) & 7u;
+  return (1.0 - b1 - b2 < 0.0 && (closed & 1u) == 0u) || (b1 < 0.0 && (closed & 2u) == 0u) ||
+         (b2 < 0.0 && (closed & 4u) == 0u);
+}
+
 void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
   vec3 v0 = tris[t].v0.xyz;
   vec3 e1 = tris[t].v1.xyz - v0, e2 = tris[t].v2.xyz - v0;
   vec3 n = cross(e1, e2);
   float dn = dot(n, w);
   if (dn == 0.0) return;  // parallel or degenerate: never met
-  float lambda = dot(n, v0 - p) / dn;
+  // x itself lies in t's plane (its own triangle, a coplanar neighbour): never met.
+  float side = dot(n, p - v0), ln = length(n);
+  if (abs(side) <= 1e-4 * pc.texel * ln) return;
+  float lambda = -side / dn;
   if (!(lambda > 0.0)) return;
+  // Met from behind within the offset: the plane of a neighbour past a convex edge next
+  // to x, rising over x (final_gather.cpp's kNormalOffsetTexels).
+  if (dn > 0.0 && lambda < pc.offset) return;
+  // Farther than an inside hit found already: it cannot win (beats() ties within 1e-5),
+  // and a fine mesh's texel lists are long.
+  bool best_inside = best_t != 0u && (best_t & kPlaneOnly) == 0u;
+  if (best_inside && lambda > best * 1.00002) return;
   vec3 h = p + lambda * w - v0;
   float d00 = dot(e1, e1), d01 = dot(e1, e2), d11 = dot(e2, e2);
   float d20 = dot(h, e1), d21 = dot(h, e2);
   float den = d00 * d11 - d01 * d01;
   float b1 = (d11 * d20 - d01 * d21) / den, b2 = (d00 * d21 - d01 * d20) / den;
-  // "Inside": the ray passes within half a texel of t (the barycentrics clamped to t
-  // give a nearby point of it), so the coplanar neighbour of the triangle the ray meets,
-  // seen through a texel centre across their shared edge or vertex, counts as met too.
-  // The distance is taken across the ray, in the raster's own plane, not along t's
-  // plane: near a curved mesh's outline its triangles are seen edge-on, the one the ray
-  // meets covers no texel centre, and its neighbours' planes are met a texel away across
-  // the ray but many texels away along their planes. Measured along the plane, such a
-  // ray passed through the glass and mirror spheres to the wall behind them, and
-  // cornell-caustics' indirect mean read +1.4% (+0.25% now).
+  // "Inside": the ray passes within half a texel of a small t (no edge of two texels,
+  // so not drawn as lines: final_gather.cpp) or within 1/64 texel of a larger one (the
+  // barycentrics clamped to t give a nearby point of it), so the coplanar neighbour of
+  // the triangle the ray meets, seen through a texel centre across their shared edge or
+  // vertex, counts as met too. The distance is taken across the ray, in the raster's
+  // own plane, not along t's plane: near a curved mesh's outline its triangles are seen
+  // edge-on, the one the ray meets covers no texel centre, and its neighbours' planes
+  // are met a texel away across the ray but many texels away along their planes.
+  // Measured along the plane, such a ray passed through the glass and mirror spheres to
+  // the wall behind them, and cornell-caustics' indirect mean read +1.4%. A larger
+  // triangle is a candidate wherever the ray passes it (its edges are drawn as lines),
+  // and half a texel across the ray reaches many texels along its plane for a grazing
+  // ray, past its coplanar neighbour too: tir-slab's glass slab hid the room behind it,
+  // whose indirect mean read -1.1% (-0.7% with 1/64 texel); 1/64 texel is for rounding
+  // at shared edges.
   float c1 = max(b1, 0.0), c2 = max(b2, 0.0);
   float cs = c1 + c2;
   if (cs > 1.0) {
@@ -156,12 +183,22 @@ void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
   float along = dot(off, w);
   off -= along * w;  // across the ray (w is a unit vector)
   float off2 = dot(off, off);
-  // The nearby point must lie in front of x' (lambda - along is its distance along the
+  // The nearby point must lie in front of x (lambda - along is its distance along the
   // ray): past a convex edge next to x the neighbour's plane is met ahead, a texel or
-  // less across the ray from the edge behind x'.
-  bool inside_t = off2 <= 0.25 * pc.texel * pc.texel && lambda - along > 0.0;
+  // less across the ray from the edge behind x.
+  float e3 = dot(e2 - e1, e2 - e1);
+  bool small_t = max(d00, max(d11, e3)) < 4.0 * pc.texel * pc.texel;
+  float tol = small_t ? 0.5 : 1.0 / 64.0;
+  bool inside_t = off2 <= tol * tol * pc.texel * pc.texel && lambda - along > 0.0;
+  if (!inside_t && best_inside) return;  // a plane-only hit never beats an inside one
+  // Nor beyond an edge of a plane met from behind, a texel or less from x: the corner
+  // behind it is the inside of the solid whose face x is on (x by a convex edge).
+  if (!exact && dn > 0.0 && -side < pc.offset * ln) return;
+  if (!exact && beyond_open_edge(t, b1, b2, side > 0.0)) return;
+  // A spacing needs only what x sees: a plane met from behind outside its triangle is
+  // a stand-in only at a concave corner of back faces (a wall wound the wrong way).
+  if (pc.distances != 0u && !inside_t && dn > 0.0) return;
   uint key = (t + 1u) | (inside_t ? (exact ? 0u : kNear) : kPlaneOnly);
-  bool best_inside = best_t != 0u && (best_t & kPlaneOnly) == 0u;
   bool better;
   if (best_t == 0u)
     better = true;
@@ -180,7 +217,8 @@ void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
 // The surface the ray meets, from the best of x's own texel (own) and of the three
 // next to it (fb): the better inside hit of the two; else a plane-only hit of x's own
 // texel, else of the others (within a texel of a concave edge x's texel centre's line
-// passes outside the corner). Returns triangle + 1 (0: none) and sets lambda.
+// passes outside the corner; consider() keeps none beyond an edge closing no corner).
+// Returns triangle + 1 (0: none) and sets lambda.
 uint pick(float own, uint own_t, float fb, uint fb_t, out float lambda) {
   bool own_in = own_t != 0u && (own_t & kPlaneOnly) == 0u;
   bool fb_in = fb_t != 0u && (fb_t & kPlaneOnly) == 0u;
@@ -263,7 +301,7 @@ void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= pc.num_points) return;
   vec3 nx = normalize(points[i].normal);
-  vec3 p = points[i].pos + nx * pc.offset;  // the rays' origin x' (final_gather.cpp)
+  vec3 p = points[i].pos;  // the rays' origin: x itself (consider(), final_gather.cpp)
 
   if (pc.mode == kModeLists) {
     if (counters[0] > pc.capacity) return;  // overflow: the host reruns this batch

@@ -9,6 +9,7 @@
 
 #include "host/base/basis.h"
 #include "host/base/error.h"
+#include "host/stages/gather/closed_edges.h"
 #include "host/stages/gather/final_gather_call.h"
 #include "vk/barriers.h"
 #include "vk/raster.h"
@@ -21,18 +22,23 @@ using namespace gather;
 
 constexpr VkFormat kKeyFormat = VK_FORMAT_R32G32_UINT;
 
-// The ray origin moves this many texels off the point's surface along its normal. Any
-// offset above float rounding puts x' in front of its own plane (lambda < 0 for it: no
-// self-hit); one texel also lifts it over a neighbour's plane rising past a convex edge
-// at up to 45 degrees within the texel the lookup sees (the neighbour shares x's texel
-// only within about a texel of the edge), the same argument as direct_light.comp's
-// normal offset. It stays in units of the texel, so it is the same at any scale; the
-// price is light leaking through gaps thinner than a texel.
+// The rays start at x itself (gather_resolve.comp): x's own plane and its coplanar
+// neighbours are never met, and a plane met from behind within this many texels is
+// passed. That is a neighbour's plane rising past a convex edge next to x (at up to 45
+// degrees within the texel the lookup sees: the neighbour shares x's texel only within
+// about a texel of the edge), the same argument as direct_light.comp's normal offset; the
+// price is seeing through a one-sided surface's back from less than a texel away. The
+// rays used to start a texel off the surface, at x + offset n: that origin is nearer
+// what lies over x, which then subtends 2 offset / distance more of the hemisphere
+// (tir-slab's floor, 37 texels under the glass slab, saw it about 5% larger, and the scene's
+// indirect mean read -1.0%, -0.3% now), and next to a concave edge it met the other surface farther
+// from the corner, where it is brighter (cornell-box's indirect mean +0.4..+0.9%).
 constexpr float kNormalOffsetTexels = 1.0f;
 
 struct Shade {
   float albedo[4];
-  uint32_t lattice[4];  // first sample, level, first back-face sample (or RG_NO_LATTICE)
+  // First sample, level, first back-face sample (or RG_NO_LATTICE), closed_edges() bits.
+  uint32_t lattice[4];
 };
 static_assert(sizeof(Shade) == 32);
 
@@ -131,7 +137,12 @@ FinalGather::FinalGather(vk::Context& ctx, const vk::SceneGeometry& geometry,
   normal_offset_ = static_cast<float>(kNormalOffsetTexels * 2.0 * radius / (res - 1));
   line_runs_ = line_runs(geometry.host_triangles(), 2.0 / texels_per_unit_);
 
-  const std::vector<Shade> shades = shades_of(shading, num_tris);
+  std::vector<Shade> shades = shades_of(shading, num_tris);
+  // A gap thinner than a texel is a corner to the raster (and light leaks through it,
+  // as the normal offset above lets it).
+  const std::vector<uint32_t> closed =
+      closed_edges(geometry.host_triangles(), 1.0 / texels_per_unit_);
+  for (std::size_t t = 0; t < num_tris; ++t) shades[t].lattice[3] = closed[t];
   constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
   constexpr VkPipelineStageFlags kCompute = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
   shades_ = vk::upload_to_device(ctx, shades.data(), shades.size() * sizeof(Shade), kStorage,

@@ -63,12 +63,16 @@ class FinalGather {
 
   // Indirect irradiance, RGB (3 floats) per point in the points' order:
   //   E(x) = sum over directions w with n_x.w > 0 of (4 pi / D) L(hit) n_x.w,
-  // hit = the nearest surface beyond x' along w, x' = x + normal_offset() n_x,
-  // L(hit) = albedo/pi * lattice.at(hit triangle, its barycentrics) where the hit
-  // triangle's front face (counter-clockwise) faces x (n.w < 0), else 0; nothing hit:
+  // hit = the nearest surface along the ray from x along w, but x's own plane (within
+  // 1e-4 texel) and a plane met from behind within normal_offset() (a neighbour's past a
+  // convex edge next to x), L(hit) = albedo/pi * lattice.at(hit triangle, its
+  // barycentrics) where the hit triangle's front face (counter-clockwise) faces x
+  // (n.w < 0), else 0; nothing hit:
   // 0. D = directions.size(). The surface met is the nearest, by its plane, of the
   // triangles rasterized into x's texel; where none lies beyond x (within a texel of a
-  // concave edge), of those in the three texels next to it (gather_resolve.comp).
+  // concave edge), of those in the three texels next to it; where the ray meets none
+  // inside, a plane met outside its triangle, but only beyond an edge that closes a
+  // corner on x's side (closed_edges.h, gather_resolve.comp).
   // Uses each point's pos and normal only. `progress`, if set, hears (directions
   // done, total) after each batch.
   std::vector<float> irradiance(const std::vector<RgGatherPoint>& points,
@@ -76,7 +80,7 @@ class FinalGather {
                                 const std::function<void(uint32_t, uint32_t)>& progress = nullptr);
 
   // Per point, the sum over the directions w with n_x.w > 0 of 1 / lambda, lambda the
-  // distance from x' to the nearest surface (either face) among the triangles rasterized
+  // distance from x to the nearest surface (either face) among the triangles rasterized
   // into x's own texel, an inside hit before a plane-only one (0 where none): the
   // irradiance cache's harmonic mean distance (irradiance_cache.h). The same passes as
   // irradiance(), but neither the three texels next to x's nor the lattice: about a
@@ -101,7 +105,8 @@ class FinalGather {
   // set of half the count; host/render/render_error.h).
   const std::vector<float>& last_noise() const { return noise_; }
 
-  // The rays' origin offset along the point's normal (world units): one texel.
+  // How near x a plane met from behind is taken for a convex neighbour's and passed
+  // (world units): one texel.
   float normal_offset() const { return normal_offset_; }
   // The bounding sphere the views cover.
   const float* centre() const { return centre_; }

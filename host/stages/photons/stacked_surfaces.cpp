@@ -122,28 +122,6 @@ double overlap(const Poly& p, const Poly& q) {
   return r.size() >= 3 ? area(r) : 0.0;
 }
 
-// Every triangle (its index in what the BVH was built over) whose box meets [lo, hi].
-template <class F>
-void for_each_near(const Bvh& bvh, glm::dvec3 lo, glm::dvec3 hi, F&& f) {
-  if (bvh.nodes.empty()) return;
-  int stack[Bvh::kMaxDepth + 4];
-  int sp = 0, node = 0;
-  for (;;) {
-    const RgBvhNode& nd = bvh.nodes[static_cast<std::size_t>(node)];
-    const bool meets = nd.bmin[0] <= hi.x && nd.bmax[0] >= lo.x && nd.bmin[1] <= hi.y &&
-                       nd.bmax[1] >= lo.y && nd.bmin[2] <= hi.z && nd.bmax[2] >= lo.z;
-    if (meets && nd.count == 0) {
-      stack[sp++] = nd.offset;
-      node = node + 1;
-      continue;
-    }
-    if (meets)
-      for (int k = 0; k < nd.count; ++k) f(bvh.prim_index[static_cast<std::size_t>(nd.offset + k)]);
-    if (sp == 0) return;
-    node = stack[--sp];
-  }
-}
-
 RgTriangle lifted(const Frame& f, glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) {
   RgTriangle t{};
   float* out[3] = {t.v0, t.v1, t.v2};
