@@ -314,10 +314,10 @@ bool clean_pair(const std::vector<RgTriangle>& tris, D3 o, D3 w, D3 n, double te
 // smooth lattice. The reference casts the estimator's ray (gather_cast()) in double
 // over all triangles. A pair is "clean" when rays parallel to it, shifted by one and
 // by two texels (8 each around it, started in x's plane) all hit the same triangle as
-// the centre ray (or all miss): no
-// silhouette or edge within two texels (the reach of x's texel and of the fallback texels next to
-// it, gather_resolve.comp). Clean pairs must agree to 1e-3 relative; all but 1% of all pairs must
-// agree.
+// the centre ray (or all miss): no silhouette or edge within two texels (the reach of
+// x's texel and of the fallback texels next to it, gather_resolve.comp). Clean pairs
+// must agree to 1e-3 relative; all but 0.1% of all pairs must agree, and every point's
+// sum over the directions to 1e-3.
 TEST(FinalGather, MatchesCpuRayCastOnCornellBox) {
   const SceneSetup s = setup_of(load_scene(test::source_path("scenes/cornell-box")));
   const std::vector<RgTriangle>& tris = s.scene.triangles;
@@ -384,7 +384,10 @@ TEST(FinalGather, MatchesCpuRayCastOnCornellBox) {
     EXPECT_GT(lit, pairs / 2);
     EXPECT_GT(clean, pairs * 7 / 10);
     EXPECT_EQ(clean_bad, 0);
-    EXPECT_LE(bad, pairs / 100);
+    // Measured: no pair off, worst per-point sum 1.4e-7 (48 pairs off and 0.22 while the
+    // rays started a texel off the surface and planes past the open front stood in).
+    EXPECT_LE(bad, pairs / 1000);
+    EXPECT_LT(worst_sum, 1e-3);
   }
   EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
 }
@@ -392,7 +395,7 @@ TEST(FinalGather, MatchesCpuRayCastOnCornellBox) {
 // (b') The distances the irradiance cache's pilot measures (FinalGather::
 // inverse_distances), against the same CPU ray casts: per (point, direction) 1 / lambda
 // of the nearest surface, either face, or 0 for a miss (or a plane within two texels).
-// Clean pairs (as in (b)) must agree to 1e-3 relative, all but 1% of all pairs too.
+// Clean pairs (as in (b)) must agree to 1e-3 relative, all but 0.1% of all pairs too.
 TEST(FinalGather, InverseDistancesMatchCpuRayCastOnCornellBox) {
   const SceneSetup s = setup_of(load_scene(test::source_path("scenes/cornell-box")));
   const std::vector<RgTriangle>& tris = s.scene.triangles;
@@ -447,7 +450,7 @@ TEST(FinalGather, InverseDistancesMatchCpuRayCastOnCornellBox) {
     EXPECT_GT(hits, pairs / 2);
     EXPECT_GT(clean, pairs * 7 / 10);
     EXPECT_EQ(clean_bad, 0);
-    EXPECT_LE(bad, pairs / 100);
+    EXPECT_LE(bad, pairs / 1000);  // measured 2 (44 as above)
   }
   EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
 }
