@@ -140,7 +140,7 @@ std::vector<uint32_t> closed_edges(std::span<const RgTriangle> tris, double eps)
   std::vector<EdgeKey>().swap(keys);
   if (rest.empty()) return bits;
 
-  // Every triangle meets the unshared edges near its box through a BVH over them (as
+  // Every triangle meets the edges still open near its box through a BVH over them (as
   // triangles of no area), so a scene with few such edges pays little for them.
   std::vector<RgTriangle> segs(rest.size());
   std::vector<std::array<glm::dvec3, 3>> samples(rest.size());
