@@ -275,7 +275,8 @@ TEST(FinalGather, FurnaceGivesAlbedoTimesIrradiance) {
 // The ray the gather traces (FinalGather::irradiance): from x along w, the nearest
 // triangle met but those whose plane holds x (its own, a coplanar neighbour) and those
 // met from behind within `offset` (a neighbour's plane past a convex edge next to x),
-// with gather_resolve.comp's test for "in the plane": within 1e-4 of the offset (a texel).
+// with gather_resolve.comp's test for "in the plane": within 1e-4 of the offset (a texel)
+// plus 4e-7 of x's largest coordinate (about 3 float steps).
 CpuHit gather_cast(const std::vector<RgTriangle>& tris, D3 x, D3 w, double offset) {
   CpuHit best;
   for (std::size_t i = 0; i < tris.size(); ++i) {
@@ -284,7 +285,8 @@ CpuHit gather_cast(const std::vector<RgTriangle>& tris, D3 x, D3 w, double offse
     if (!h || !(h->t > 0.0) || (best.t >= 0.0 && h->t >= best.t)) continue;
     const D3 v0 = d3(t.v0), nt = cross(sub(d3(t.v1), v0), sub(d3(t.v2), v0));
     const double len = std::sqrt(dot(nt, nt));
-    if (std::abs(dot(nt, sub(x, v0))) <= 1e-4 * offset * len) continue;
+    const double mag = std::max({std::abs(x[0]), std::abs(x[1]), std::abs(x[2])});
+    if (std::abs(dot(nt, sub(x, v0))) <= (1e-4 * offset + 4e-7 * mag) * len) continue;
     if (dot(nt, w) > 0.0 && h->t < offset) continue;
     best = {static_cast<int>(i), h->t, h->b1, h->b2};
   }

@@ -141,8 +141,12 @@ void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
   float dn = dot(n, w);
   if (dn == 0.0) return;  // parallel or degenerate: never met
   // x itself lies in t's plane (its own triangle, a coplanar neighbour): never met.
+  // Within 1e-4 texel, or about 3 float steps of x's coordinates in a scene far from the
+  // origin, where x is rounded by more than that: off a face the camera sees from behind
+  // (x's normal against t's winding), its own plane would be met in front, close by.
   float side = dot(n, p - v0), ln = length(n);
-  if (abs(side) <= 1e-4 * pc.texel * ln) return;
+  float mag = max(max(abs(p.x), abs(p.y)), abs(p.z));
+  if (abs(side) <= (1e-4 * pc.texel + 4e-7 * mag) * ln) return;
   float lambda = -side / dn;
   if (!(lambda > 0.0)) return;
   // Met from behind within the offset: the plane of a neighbour past a convex edge next

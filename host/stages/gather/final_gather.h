@@ -64,17 +64,16 @@ class FinalGather {
   // Indirect irradiance, RGB (3 floats) per point in the points' order:
   //   E(x) = sum over directions w with n_x.w > 0 of (4 pi / D) L(hit) n_x.w,
   // hit = the nearest surface along the ray from x along w, but x's own plane (within
-  // 1e-4 texel) and a plane met from behind within normal_offset() (a neighbour's past a
-  // convex edge next to x), L(hit) = albedo/pi * lattice.at(hit triangle, its
-  // barycentrics) where the hit triangle's front face (counter-clockwise) faces x
-  // (n.w < 0), else 0; nothing hit:
-  // 0. D = directions.size(). The surface met is the nearest, by its plane, of the
-  // triangles rasterized into x's texel; where none lies beyond x (within a texel of a
-  // concave edge), of those in the three texels next to it; where the ray meets none
-  // inside, a plane met outside its triangle, but only beyond an edge that closes a
-  // corner on x's side (closed_edges.h, gather_resolve.comp).
-  // Uses each point's pos and normal only. `progress`, if set, hears (directions
-  // done, total) after each batch.
+  // 1e-4 texel plus float rounding of x) and a plane met from behind within
+  // normal_offset() (a neighbour's past a convex edge next to x), L(hit) = albedo/pi *
+  // lattice.at(hit triangle, its barycentrics) where the hit triangle's front face
+  // (counter-clockwise) faces x (n.w < 0), else 0; nothing hit: 0. D = directions.size().
+  // The surface met is the nearest, by its plane, of the triangles rasterized into x's
+  // texel; where none lies beyond x (within a texel of a concave edge), of those in the
+  // three texels next to it; where the ray meets none inside, a plane met outside its
+  // triangle, but only beyond an edge that closes a corner on x's side (closed_edges.h,
+  // gather_resolve.comp). Uses each point's pos and normal only. `progress`, if set,
+  // hears (directions done, total) after each batch.
   std::vector<float> irradiance(const std::vector<RgGatherPoint>& points,
                                 const std::vector<GatherDirection>& directions,
                                 const std::function<void(uint32_t, uint32_t)>& progress = nullptr);
