@@ -71,7 +71,7 @@ layout(push_constant) uniform Push {
   uint capacity;    // lists: node capacity
   uint res;
   float weight;     // 4 / D: (4 pi / D) * (1 / pi) of albedo / pi
-  float offset;     // normal offset of the ray origin, world units
+  float offset;     // a plane met from behind nearer than this is passed, world units
   float texel;      // a texel's width, world units
   uint distances;   // 1: sum 1 / lambda of x's own texel into w, no shading
 } pc;

@@ -138,8 +138,7 @@ FinalGather::FinalGather(vk::Context& ctx, const vk::SceneGeometry& geometry,
   line_runs_ = line_runs(geometry.host_triangles(), 2.0 / texels_per_unit_);
 
   std::vector<Shade> shades = shades_of(shading, num_tris);
-  // A gap thinner than a texel is a corner to the raster (and light leaks through it,
-  // as the normal offset above lets it).
+  // A gap thinner than a texel is a corner to the raster.
   const std::vector<uint32_t> closed =
       closed_edges(geometry.host_triangles(), 1.0 / texels_per_unit_);
   for (std::size_t t = 0; t < num_tris; ++t) shades[t].lattice[3] = closed[t];
