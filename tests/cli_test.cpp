@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "tests/test_scenes.h"
 
@@ -99,6 +100,19 @@ TEST_F(Cli, DefaultRenderWritesTermsAndStageTimes) {
        {"photon maps", "irradiance on the model", "G-buffer", "selective AA", "gather points",
         "emitted", "direct light", "final gather (lists)", "caustics", "composite"})
     EXPECT_NE(r.out.find(stage), std::string::npos) << stage << "\n" << r.out;
+}
+
+// A render to a target error: the pilot and the rounds in render.json, the target's
+// verdict on stderr.
+TEST_F(Cli, TargetErrorRendersAndRecordsItsRounds) {
+  const Result r = run("render " + path("scene.json") + " -o " + path("out") +
+                       " --target-error 0.02 --width 24 --height 24");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("target met"), std::string::npos) << r.out;
+  std::ifstream in(dir_ / "out" / "render.json");
+  std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* f : {"\"target\"", "\"rounds\"", "\"estimated_relmse\"", "--target-error 0.02"})
+    EXPECT_NE(json.find(f), std::string::npos) << f;
 }
 
 // An output folder that cannot be written fails before any work: before the scene is
@@ -267,6 +281,11 @@ TEST_F(Cli, AbsurdRenderSettingsAreRefused) {
   expect("--gather-res 100000", "--gather-res");
   expect("--spp nan", "--spp");
   expect("--irradiance-spacing -1", "--irradiance-spacing");
+  expect("--target-error 0", "--target-error");
+  expect("--time-limit -3", "--time-limit");
+  expect("--target-error 1e-3 --time-limit 5", "give one of them");
+  expect("--target-error 1e-3 --directions 64", "--directions with --target-error");
+  expect("--time-limit 5 --photons 1000", "--photons with --time-limit");
   write("scene.json",
         std::string(kGoodJson).replace(std::string(kGoodJson).find("40}"), 3, "-40}"));
   expect("", "camera.fov_y");

@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "host/base/error.h"
 #include "host/base/metrics.h"
 #include "host/base/output.h"
 #include "host/opencl/cl_context.h"
@@ -152,24 +153,31 @@ Scene furnace_box(const std::string& mtl) {
   return load_scene_from(f, "f/scene.json");
 }
 
+TrueError true_error(const Image& img, const std::string& scene_dir, const std::string& name) {
+  std::ifstream in(scene_dir + "/reference/reference.json");
+  if (!in) throw Error(scene_dir + ": no reference.json");
+  const nlohmann::json noise = nlohmann::json::parse(in).at("noise");
+  Image ref = read_image(scene_dir + "/reference/" + name + ".exr");
+  // A render smaller by an integer factor f: the reference box-filtered to its size,
+  // whose pixels then average f^2 of the reference's, with about 1/f^2 of their noise.
+  const int f = ref.width / std::max(img.width, 1);
+  if (f > 1) ref = downsample(ref, f);
+  TrueError e;
+  e.measured = relmse(img, ref);
+  e.reference_noise = (name == "total" ? noise.at("mean_relmse_total").get<double>()
+                                       : noise.at("mean_relmse").at(name).get<double>()) /
+                      (f * f);
+  e.truth = std::max(e.measured - e.reference_noise, 0.0);
+  return e;
+}
+
 void expect_error_estimate_matches(const RenderResult& r, const std::string& scene_dir,
                                    const std::string& label, bool terms) {
-  std::ifstream in(scene_dir + "/reference/reference.json");
-  ASSERT_TRUE(in) << scene_dir << ": no reference.json";
-  const nlohmann::json noise = nlohmann::json::parse(in).at("noise");
   for (std::size_t t = 0; t <= kTermNames.size(); ++t) {
     const bool total = t == kTermNames.size();
     const std::string name = total ? "total" : kTermNames[t];
-    Image ref = read_image(scene_dir + "/reference/" + name + ".exr");
-    // A render smaller by an integer factor f: the reference box-filtered to its size,
-    // whose pixels then average f^2 of the reference's, with about 1/f^2 of their noise.
-    const int f = ref.width / std::max(r.total.width, 1);
-    if (f > 1) ref = downsample(ref, f);
-    const double measured = relmse(total ? r.total : r.terms[t], ref);
-    const double ref_noise = (total ? noise.at("mean_relmse_total").get<double>()
-                                    : noise.at("mean_relmse").at(name).get<double>()) /
-                             (f * f);
-    const double truth = std::max(measured - ref_noise, 0.0);
+    const auto [truth, measured, ref_noise] =
+        true_error(total ? r.total : r.terms[t], scene_dir, name);
     const double est = total ? r.error_estimate.total : r.error_estimate.terms[t];
     const bool judged = ref_noise <= 0.5 * measured;
     std::printf("%s: %s error estimate %.3g, true %.3g (measured %.3g, reference noise %.3g)%s\n",

@@ -26,6 +26,14 @@ Scene furnace_box(const std::string& mtl);
 // validation message, no NaN, Inf or negative value in any term (gtest failures).
 RenderResult render_checked(const Scene& s, const RenderOptions& o);
 
+// An image's relMSE against the stored reference in `scene_dir`/reference (its `name`:
+// a term or "total"), less the reference's own noise (its reference.json); an image
+// smaller by an integer factor is compared with the reference box-filtered to its size.
+struct TrueError {
+  double truth = 0.0, measured = 0.0, reference_noise = 0.0;
+};
+TrueError true_error(const Image& img, const std::string& scene_dir, const std::string& name);
+
 // The render's own error estimate (render_error.h) against its true relMSE, per term and
 // in total: the relMSE against the stored reference in `scene_dir`/reference less the
 // reference's own noise (its reference.json). Each must be within a factor of 2, or both

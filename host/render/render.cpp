@@ -295,7 +295,8 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
 }
 
 void write_render(const std::string& dir, const Scene& scene, const RenderResult& r,
-                  const RenderOptions& o, const std::string& command, float exposure) {
+                  const RenderOptions& o, const std::string& command, float exposure,
+                  const nlohmann::json* extra) {
   const Metadata meta = {{"scene", scene.name}, {"method", "rastergi render"}};
   write_terms(dir, r.terms, r.total, meta, exposure);
   const std::pair<const char*, const Image*> aovs[] = {
@@ -358,6 +359,8 @@ void write_render(const std::string& dir, const Scene& scene, const RenderResult
   for (const StageTime& s : r.stages)
     j["stages"].push_back(
         {{"name", s.name}, {"host_seconds", s.host_seconds}, {"device_seconds", s.device_seconds}});
+  if (extra)
+    for (const auto& [key, value] : extra->items()) j[key] = value;
   write_text(dir + "/render.json", j.dump(2) + "\n");
 }
 

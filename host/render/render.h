@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -77,8 +78,9 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
                     const RenderOptions& options);
 
 // Writes total.{exr,png}, one EXR per term and render.json with the settings, counts
-// and stage times.
+// and stage times, and the fields of `extra` if given.
 void write_render(const std::string& dir, const Scene& scene, const RenderResult& r,
-                  const RenderOptions& options, const std::string& command, float exposure);
+                  const RenderOptions& options, const std::string& command, float exposure,
+                  const nlohmann::json* extra = nullptr);
 
 }  // namespace rg

@@ -55,6 +55,7 @@ ErrorEstimate estimate_error(const TermImages& terms, const Image& total,
     for (std::size_t t = 0; t < terms.size(); ++t) {
       const std::pair<const Image*, double> own{&(*source)[t], stratification(stages, t)};
       out.terms[t] += source_relmse(terms[t], {own});
+      if (stages) out.stages_in_total[t] = source_relmse(total, {own});
       all.push_back(own);
     }
     (stages ? out.stages : out.pixels) = source_relmse(total, all);

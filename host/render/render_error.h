@@ -45,6 +45,9 @@ struct ErrorEstimate {
   double total = 0.0;
   // The total's share from each source.
   double stages = 0.0, pixels = 0.0;
+  // Each term's stage noise weighed as the total is (its part of `stages`, whose terms'
+  // streams are independent): what a term's own budget can buy off the total.
+  std::array<double, RG_NUM_TERMS> stages_in_total{};
 };
 
 // Per term, each source's D; an empty image where a term has none from the source (the
