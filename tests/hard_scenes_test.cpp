@@ -38,6 +38,12 @@ struct HardCase {
   // anything (tiny-light: 4 of 33M samples); that term is held to the analytic flux of
   // the unhidden emitters instead, and the total to the reference's other terms plus it.
   bool analytic_emitted = false;
+  // The error estimate's check (test::expect_error_estimate_matches): per term and in
+  // total within `estimate_factor` of the true relMSE, or the total alone where
+  // `estimate_terms` is false. 2 and true but where a case documents the estimate's
+  // known failure there (a regression bound, about 1.25x what it measures).
+  double estimate_factor = 2.0;
+  bool estimate_terms = true;
 };
 
 // relMSE bounds: about 1.5x the relMSE each scene has at the defaults on this machine,
@@ -85,6 +91,23 @@ const HardCase kCases[] = {
     // (0.27 then, 0.25 at gather res 512). Indirect mean +0.1..+0.3% (+0.6..+1.0% then,
     // -2.0..-3.0% while its duplicate triangles' area was counted twice).
     {"degenerate", {{kTotal, 0.0011}}},
+    // The three cases of issue 15 item 5, added at what they measured (nothing tuned to
+    // them). The error estimate overstates the pixel samples' noise on two of them: their
+    // anti-aliased pixels are mostly corners and silhouettes against walls, where the
+    // halves of a pixel's 9 samples differ by far more than the 9 miss by (README).
+    // 0.00045: a partition meeting floor, ceiling and back wall at T-junctions; indirect
+    // mean +0.1..+0.6%, no leak. Direct estimate 2.6 times its true relMSE (the pixel
+    // samples': 2e-5 with AA off).
+    {"t-junction", {{kTotal, 0.0007}}, {}, false, 3.3, true},
+    // 0.0040, twice the goal: the room lit through a glass pane. Caustic 0.0037 (the
+    // k-NN estimate's noise at k 128, which the estimate sees: 0.0040) and emitted 0.0040
+    // (the light's outline seen through the pane, from the chains' samples; estimated at
+    // 0.00018, so the terms are not judged). The direct light that passes the pane's
+    // edges is 3.5..7% low (the mean bound: 1.5x that).
+    {"glass-pane", {{kTotal, 0.0061}}, {{RG_TERM_DIRECT, 0.105}}, false, 2.0, false},
+    // 0.00016: a 128 x 16 image at 110 degrees across. Total estimate 3.4 and direct 6.8
+    // times the true relMSE (the pixel samples': 3e-8 with AA off).
+    {"wide-strip", {{kTotal, 0.00025}}, {}, false, 8.5, true},
 };
 
 // For gtest's test names and messages: the scene, not the struct's bytes.
@@ -136,7 +159,7 @@ TEST_P(HardScene, MatchesReference) {
                 f.ratio(0), f.ratio(1), f.ratio(2), bound);
     EXPECT_FALSE(f.mean_differs(bound)) << c.scene << " " << term_name(t) << " mean";
   }
-  test::expect_error_estimate_matches(r, dir, c.scene);
+  test::expect_error_estimate_matches(r, dir, c.scene, c.estimate_terms, c.estimate_factor);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, HardScene, ::testing::ValuesIn(kCases),

@@ -172,7 +172,7 @@ TrueError true_error(const Image& img, const std::string& scene_dir, const std::
 }
 
 void expect_error_estimate_matches(const RenderResult& r, const std::string& scene_dir,
-                                   const std::string& label, bool terms) {
+                                   const std::string& label, bool terms, double factor) {
   for (std::size_t t = 0; t <= kTermNames.size(); ++t) {
     const bool total = t == kTermNames.size();
     const std::string name = total ? "total" : kTermNames[t];
@@ -184,8 +184,8 @@ void expect_error_estimate_matches(const RenderResult& r, const std::string& sce
                 label.c_str(), name.c_str(), est, truth, measured, ref_noise,
                 judged ? "" : ", not judged");
     if (!judged || std::max(truth, est) < 1e-5 || (!total && !terms)) continue;
-    EXPECT_LE(est, 2.0 * truth) << label << " " << name;
-    EXPECT_GE(est, 0.5 * truth) << label << " " << name;
+    EXPECT_LE(est, factor * truth) << label << " " << name;
+    EXPECT_GE(est, truth / factor) << label << " " << name;
   }
 }
 

@@ -41,9 +41,11 @@ TrueError true_error(const Image& img, const std::string& scene_dir, const std::
 // noise is more than half the relMSE measured against it is not judged (the reference
 // cannot tell the render's error there), and is printed as such. With `terms` false only
 // the total is held to it (the terms are printed). A render smaller than the reference
-// by an integer factor is compared with the reference box-filtered to its size.
+// by an integer factor is compared with the reference box-filtered to its size. `factor`
+// replaces the 2 where a case documents that the estimate is known to be further off.
 void expect_error_estimate_matches(const RenderResult& r, const std::string& scene_dir,
-                                   const std::string& label, bool terms = true);
+                                   const std::string& label, bool terms = true,
+                                   double factor = 2.0);
 
 // The repository's scene folder, e.g. source_path("scenes/cornell-box").
 std::string source_path(const std::string& rel);

@@ -6,7 +6,8 @@ illumination: a 1 mm wall between a lit and an unlit room, a light flush with th
 ceiling, coplanar quads, a 1 mm^2 light, a light as large as the ceiling, a light
 edge-on to a wall, a light smaller than a pixel seen directly and in a mirror, a glass slab (total internal reflection), a glass sphere inside a
 glass sphere, two facing mirrors, the camera inside glass, degenerate triangles, a
-wall wound the wrong way. Faces are counter-clockwise seen from their front: room
+wall wound the wrong way, a partition meeting the room at T-junctions, a light behind a
+glass pane, a 128 x 16 image. Faces are counter-clockwise seen from their front: room
 walls face in, objects face out, lights face where they shine.
 """
 import math
@@ -85,8 +86,8 @@ def ceiling_light(obj, half, y=0.999, ke_name="light"):
 CAMERA = {"eye": [0.5, 0.5, -1.35], "look_at": [0.5, 0.5, 0.5], "up": [0, 1, 0], "fov_y": 40}
 
 
-def write(name, obj, mtl, note, camera=None):
-    cornell.write(name, obj, mtl, note, camera or CAMERA, (64, 64), HERE,
+def write(name, obj, mtl, note, camera=None, resolution=(64, 64)):
+    cornell.write(name, obj, mtl, note, camera or CAMERA, resolution, HERE,
                   "scenes/hard/generate_hard.py", "materials")
 
 
@@ -238,6 +239,40 @@ def main():
         o.polygon(orient_away(f, c) if n == "z1" else orient(f, c))
     ceiling_light(o, 0.125)
     write("flipped-wall", o, MTL + light_mtl(LIGHT_POWER_KE), "The back wall faces out of the room.")
+
+    # A partition from floor to ceiling and back wall, 1 cm thick, that shares no vertex
+    # with them: its bottom, top and back faces lie inside the floor's, ceiling's and back
+    # wall's single quads (T-junctions, the common way a wall is modelled). The light is
+    # on its left; the right half is lit only around the partition's front edge, so light
+    # that leaks under, over or behind it shows.
+    o = lit_room()
+    q = [(0.2, 0.999, 0.4), (0.4, 0.999, 0.4), (0.4, 0.999, 0.6), (0.2, 0.999, 0.6)]
+    o.group("light", "light")
+    o.polygon(orient(q, (0.3, 0.0, 0.5)))
+    solid_box(o, "partition", "white", (0.5, 0.0, 0.35), (0.51, 1.0, 1.0))
+    write("t-junction", o, MTL + light_mtl(LIGHT_POWER_KE * 0.25 ** 2 / (0.2 * 0.2)),
+          "A partition meeting floor, ceiling and back wall at T-junctions; the light on its left.")
+
+    # The light behind a 1 cm glass pane: every surface is lit through glass, so all the
+    # light that is direct elsewhere is caustic here (L S S D), and the light is seen only
+    # through the pane. A smooth caustic over the whole room, not a focused one.
+    o = lit_room()
+    ceiling_light(o, 0.2)
+    solid_box(o, "pane", "glass", (0.25, 0.97, 0.25), (0.75, 0.98, 0.75))
+    solid_box(o, "block", "white", (0.55, 0, 0.5), (0.8, 0.3, 0.75))
+    write("glass-pane", o, MTL + light_mtl(LIGHT_POWER_KE * 0.25 ** 2 / 0.4 ** 2),
+          "A ceiling light behind a 1 cm glass pane that covers it.",
+          {"eye": [0.5, 0.35, -1.35], "look_at": [0.5, 0.55, 0.5], "up": [0, 1, 0], "fov_y": 40})
+
+    # A very wide image: 128 x 16, a 110 degree horizontal view from inside the room (pixels
+    # at its edges cover twice the solid angle of those at its centre; few rows, so a
+    # vertical edge is a whole column of aliasing).
+    o = lit_room()
+    ceiling_light(o, 0.125)
+    solid_box(o, "block", "white", (0.3, 0, 0.55), (0.55, 0.35, 0.8))
+    write("wide-strip", o, MTL + light_mtl(LIGHT_POWER_KE), "A 128 x 16 strip at 110 degrees across.",
+          {"eye": [0.5, 0.3, 0.05], "look_at": [0.5, 0.3, 1.0], "up": [0, 1, 0], "fov_y": 20},
+          resolution=(128, 16))
 
 
 if __name__ == "__main__":
