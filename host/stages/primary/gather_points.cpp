@@ -125,9 +125,21 @@ ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene
     if (scene.materials[scene.tri_material[t]].type != RG_MAT_DIFFUSE)
       specular[static_cast<std::size_t>(samples[i].pixel)] = 1;
   }
+  // The pixels within one of a specular sample's (gather_points.h). glass-pane's light
+  // is seen through the pane's 1 cm front face in a row of pixels that no sample saw as
+  // glass: its emitted term lost that row (relMSE 0.0040, 0.00018 estimated).
   std::vector<rg_u32> pixels;
-  for (std::size_t p = 0; p < npx; ++p)
-    if (specular[p]) pixels.push_back(static_cast<rg_u32>(p));
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      bool near = false;
+      for (int dy = -1; dy <= 1 && !near; ++dy)
+        for (int dx = -1; dx <= 1 && !near; ++dx) {
+          const int nx = x + dx, ny = y + dy;
+          near = nx >= 0 && ny >= 0 && nx < width && ny < height &&
+                 specular[static_cast<std::size_t>(ny) * width + nx];
+        }
+      if (near) pixels.push_back(static_cast<rg_u32>(static_cast<std::size_t>(y) * width + x));
+    }
   out.pixels = pixels.size();
   if (pixels.empty() || gs.emission_samples == 0 || gs.max_depth == 0) return out;
   const RgCamera cam = make_camera(scene.camera, width, height);

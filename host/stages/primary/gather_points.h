@@ -45,7 +45,9 @@ GatherSet make_gather_points(const ClContext& cl, const ClScene& cs, const Scene
 // The emitted term along specular chains beyond what the emitters' images count
 // (emitter_images.h): `settings.emission_samples` stratified sub-pixel chains in each
 // pixel where one of `samples` (with its first surface in `texels`) sees a mirror or
-// glass. Chains are walked as make_gather_points walks them, writing no points.
+// glass, and in the pixels next to those: a mirror or glass face narrower than a pixel
+// at the edge of one the samples saw (a pane's side) is met by no sample of its own.
+// Chains are walked as make_gather_points walks them, writing no points.
 ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene& scene,
                              const std::vector<RgPrimaryHit>& texels,
                              const std::vector<RgCameraSample>& samples, int width, int height,
