@@ -82,17 +82,19 @@ INSTANTIATE_TEST_SUITE_P(Scenes, RenderToTarget,
                            return n + "_" + std::to_string(i.index);
                          });
 
-// A target below what the budgets reach is reported as not met. tir-slab's caustic
-// estimate stays at about 2.2e-3 from 180k caustic photons to 1M (the k-NN estimate's
-// noise is set by its k there, render_error.h): 1e-3 is out of reach.
+// A target below what the budgets reach is reported as not met, after one render as far
+// as a round may go (render_target.cpp: kMaxStep). tir-slab's caustic estimate stays
+// above 1e-3 up to the default caustic photons (the k-NN estimate's noise is set by its
+// k there, render_error.h): 2e-4 is out of reach from the pilot on.
 TEST(RenderToTarget, ATargetBelowTheFloorIsNotMet) {
   const std::string dir = test::source_path("scenes/hard/tir-slab");
-  const TargetRender r = render_checked(dir, 64, {.error = 1e-3});
+  const TargetRender r = render_checked(dir, 64, {.error = 2e-4});
   EXPECT_FALSE(r.met);
-  EXPECT_GT(r.result.error_estimate.total, 1.15e-3);
-  EXPECT_GT(r.rounds.size(), 1u);
-  EXPECT_FALSE(r.note.empty());
-  std::printf("tir-slab at 1e-3: %zu rounds, estimate %.3g: %s\n", r.rounds.size(),
+  EXPECT_GT(r.result.error_estimate.total, 1.15 * 2e-4);
+  ASSERT_EQ(r.rounds.size(), 2u) << r.note;
+  EXPECT_LT(r.rounds[1].estimate.total, r.rounds[0].estimate.total);
+  EXPECT_NE(r.note.find("below what the budgets can reach"), std::string::npos) << r.note;
+  std::printf("tir-slab at 2e-4: %zu rounds, estimate %.3g: %s\n", r.rounds.size(),
               r.result.error_estimate.total, r.note.c_str());
 }
 

@@ -34,6 +34,10 @@ constexpr int kMaxRounds = 4;  // the pilot and three planned renders
 // from 16 to 64 samples on the Cornell box (1.48 only above), and a target's first plan
 // works at such counts.
 constexpr double kLightsExponent = 1.0;
+// Past what the budgets reach, a render within this factor of the best the whole ranges
+// promise is the last: the rest of that factor would cost the rest of the ranges
+// (tir-slab at 5e-4 went on from 1.9e-3 at 4 s to 1.6e-3 at 26 s).
+constexpr double kOutOfReachStop = 1.5;
 constexpr const char* kBelowReach =
     "the target is below what the budgets can reach: the estimate's floor (the emitted "
     "chains' samples) or a budget at the end of its range";
@@ -42,6 +46,11 @@ constexpr const char* kBelowReach =
 // 0.8 to 1.5 times what it planned (the exponents at a pilot's small counts are not yet
 // those of render_error.h).
 constexpr double kFirstAim = 0.8;
+// How far a round's budgets may move from those it measured: the exponents measured at one
+// round's counts do not hold far beyond them. nested-glass at 3e-4, planned from the
+// pilot alone, went to 4096 directions and light samples and 4M photons (99 s) and
+// reached 6.5e-4 where it planned 3.3e-4.
+constexpr double kMaxStep = 16.0;
 // The range a measured exponent is held to: below it a knob would look nearly useless,
 // above it nearly free, on the strength of two noisy estimates.
 constexpr double kMinExponent = 0.5, kMaxExponent = 3.0;
@@ -232,12 +241,22 @@ TargetRender render_to_target(vk::Context& vk, const ClContext& cl, const Scene&
       std::fprintf(stderr, " floor %.2g, fixed %.2f s\n", m.floor, m.fixed);
     }
     BudgetPlan plan;
+    bool out_of_reach = false;  // even the knobs' whole ranges cannot reach the target
     if (target.error > 0.0) {
-      const double aim = round == 1 ? kFirstAim : 1.0;
-      plan = plan_for_error(m.knobs, m.floor, m.fixed, aim * target.error);
-      if (!plan.met && out.result.error_estimate.total <= kReplanAbove * plan.error) {
-        out.note = kBelowReach;  // and this render is as close as the budgets come
-        break;
+      const double aim = (round == 1 ? kFirstAim : 1.0) * target.error;
+      std::vector<BudgetKnob> step = m.knobs;
+      for (BudgetKnob& k : step) {
+        k.min_scale = std::min(std::max(k.min_scale, 1.0 / kMaxStep), 1.0);
+        k.max_scale = std::max(std::min(k.max_scale, kMaxStep), 1.0);
+      }
+      plan = plan_for_error(step, m.floor, m.fixed, aim);
+      if (!plan.met) {
+        const BudgetPlan whole = plan_for_error(m.knobs, m.floor, m.fixed, aim);
+        out_of_reach = !whole.met;
+        if (out_of_reach && out.result.error_estimate.total <= kOutOfReachStop * whole.error) {
+          out.note = kBelowReach;  // and this render is as close as the budgets come
+          break;
+        }
       }
     } else {
       plan = plan_for_time(m.knobs, m.floor, m.fixed, target.seconds - elapsed());
@@ -251,7 +270,7 @@ TargetRender render_to_target(vk::Context& vk, const ClContext& cl, const Scene&
       out.note = "one render planned to fit the time the pilot left";
       break;
     }
-    if (!plan.met) {
+    if (out_of_reach) {
       out.note = kBelowReach;
       break;
     }
