@@ -43,7 +43,7 @@ constexpr const char* kBelowReach =
     "chains' samples) or a budget at the end of its range";
 // The first plan aims this far below the target: it extrapolates from the pilot with the
 // assumed exponents, and on the Cornell scenes and three hard scenes its estimate came out
-// 0.8 to 1.5 times what it planned (the exponents at a pilot's small counts are not yet
+// 0.75 to 1.7 times what it planned (the exponents at a pilot's small counts are not yet
 // those of render_error.h).
 constexpr double kFirstAim = 0.8;
 // How far a round's budgets may move from those it measured: the exponents measured at one
@@ -245,9 +245,9 @@ TargetRender render_to_target(vk::Context& vk, const ClContext& cl, const Scene&
     if (target.error > 0.0) {
       const double aim = (round == 1 ? kFirstAim : 1.0) * target.error;
       std::vector<BudgetKnob> step = m.knobs;
-      for (BudgetKnob& k : step) {
-        k.min_scale = std::min(std::max(k.min_scale, 1.0 / kMaxStep), 1.0);
-        k.max_scale = std::max(std::min(k.max_scale, kMaxStep), 1.0);
+      for (BudgetKnob& k : step) {  // a range's own least (the light samples' 32) stays
+        k.min_scale = std::max(k.min_scale, 1.0 / kMaxStep);
+        k.max_scale = std::max(std::min(k.max_scale, kMaxStep), k.min_scale);
       }
       plan = plan_for_error(step, m.floor, m.fixed, aim);
       if (!plan.met) {
