@@ -3,11 +3,11 @@
 #include <memory>
 
 #include <nlohmann/json.hpp>
+
+#include "host/base/error.h"
 #include "host/base/output.h"
 #include "host/cli/command.h"
 #include "host/cli/render_flags.h"
-
-#include "host/base/error.h"
 #include "host/render/render.h"
 #include "host/render/render_target.h"
 
@@ -21,12 +21,6 @@ struct RenderArgs {
   std::vector<std::string> chosen_flags_given;  // budget flags beside a target
   float exposure = 0.0f;
 };
-
-std::string text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 // render.json's "target": what was asked, each round's settings and estimate.
 nlohmann::json target_json(const RenderTarget& t, const TargetRender& tr) {
@@ -77,8 +71,8 @@ int run_render(const RenderArgs& a, const Common& c) {
     o = tr.options;
     r = std::move(tr.result);
     extra["target"] = target_json(a.target, tr);
-    command += a.target.error > 0.0 ? " --target-error " + text(a.target.error)
-                                    : " --time-limit " + text(a.target.seconds);
+    command += a.target.error > 0.0 ? " --target-error " + shortest_text(a.target.error)
+                                    : " --time-limit " + shortest_text(a.target.seconds);
     std::fprintf(stderr, "target %s: %s; %zu renders, %.2f s in all\n", tr.met ? "met" : "not met",
                  tr.note.c_str(), tr.rounds.size(), tr.seconds);
   } else {
@@ -117,7 +111,7 @@ Command add_render_command(CLI::App& app, const Common& common) {
   cmd->add_option("--target-error", a->target.error,
                   "Choose photons, light samples, directions, gather resolution and AA samples "
                   "to reach this estimated total relMSE (a pilot render at a sixteenth of the "
-                  "budgets, then up to two planned renders)")
+                  "budgets, then up to three planned renders)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--time-limit", a->target.seconds,
                   "Choose the same budgets for the least estimated error in this many seconds "

@@ -174,4 +174,8 @@ std::vector<std::string> render_args(const RenderOptions& o) {
   return out;
 }
 
+std::string shortest_text(double v) {
+  return text_of(v);
+}
+
 }  // namespace rg::cli

@@ -32,4 +32,8 @@ void add_render_flags(CLI::App& cmd, RenderOptions& o);
 // The arguments that give `o` (the table's order).
 std::vector<std::string> render_args(const RenderOptions& o);
 
+// A value as the shortest text that reads back as the same value (as the flags spell
+// theirs).
+std::string shortest_text(double v);
+
 }  // namespace rg::cli
