@@ -1,7 +1,7 @@
-# One GoogleTest binary; every tests/*_test.cpp is part of it and each TEST is its own
-# CTest case. Tests that run the rastergi binary get its path in RASTERGI_BIN.
+# One GoogleTest binary; every tests/*_test.cpp is part of it and each test suite is a
+# CTest case (tests/add_suites.cmake says why). Tests that run the rastergi binary get its
+# path in RASTERGI_BIN.
 find_package(GTest REQUIRED)
-include(GoogleTest)
 file(GLOB RG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 list(APPEND RG_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_scenes.cpp)
 add_executable(rastergi_tests ${RG_TEST_SOURCES} test_main.cpp)
@@ -13,8 +13,9 @@ add_dependencies(rastergi_tests rastergi)
 if(RASTERGI_SANITIZE)
   target_sources(rastergi_tests PRIVATE sanitizer_options.cpp)
 endif()
-# The slowest tests (about 40 s to 4 min each under ASan on 2 cores) carry the label
-# "slow", so that the sanitizer run can leave them out with `ctest -LE slow`.
+# The slowest tests (about 40 s to 4 min each under ASan on 2 cores) run in a case of
+# their own per suite ("Suite.slow") with the label "slow", so that the sanitizer run can
+# leave them out with `ctest -LE slow`.
 set(RG_SLOW_TESTS Bvh.HundredThousandTriangleSoupMatchesBruteForce
     Knn.NeighbourSetsEqualBruteForceOverAMillionPhotons
     Render.CornellCausticsTermsMatchReference DirectLight.ReportsDeviceTimesOnCornellScenes
@@ -29,11 +30,20 @@ set(RG_SLOW_TESTS Bvh.HundredThousandTriangleSoupMatchesBruteForce
     CyclesPeer.RendersTheCornellScenesAsTheStoredReferencesWithinNoise
     CyclesPeer.TintedSpecularsAndAWideImageAsOurPathTracer)
 list(JOIN RG_SLOW_TESTS ":" RG_SLOW_FILTER)
-# Lavapipe and PoCL each use every core; tests that run both in parallel only thrash.
-gtest_discover_tests(rastergi_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${RG_SLOW_FILTER}"
-  PROPERTIES ENVIRONMENT "RASTERGI_VALIDATION=1" RUN_SERIAL TRUE TIMEOUT 600)
-gtest_discover_tests(rastergi_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${RG_SLOW_FILTER}"
-  PROPERTIES ENVIRONMENT "RASTERGI_VALIDATION=1" RUN_SERIAL TRUE TIMEOUT 600 LABELS slow)
+# Lavapipe and PoCL each use every core; tests that run both in parallel only thrash, so
+# every case runs serially. A case is a whole suite: the longest (HardScene.slow) takes
+# about 2.5 min here.
+set(RG_SUITES_FILE ${CMAKE_CURRENT_BINARY_DIR}/rastergi_suites.cmake)
+add_custom_command(TARGET rastergi_tests POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -DTEST_EXE=$<TARGET_FILE:rastergi_tests> -DOUT=${RG_SUITES_FILE}
+          "-DSLOW=${RG_SLOW_FILTER}" -DTIMEOUT=1800 -P ${CMAKE_CURRENT_SOURCE_DIR}/add_suites.cmake
+  BYPRODUCTS ${RG_SUITES_FILE} VERBATIM)
+# Before the first build there is no list: ctest then says so in a failing case.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/rastergi_suites_include.cmake
+  "if(EXISTS [=[${RG_SUITES_FILE}]=])\n  include([=[${RG_SUITES_FILE}]=])\nelse()\n"
+  "  add_test(rastergi_tests_NOT_BUILT [=[${CMAKE_COMMAND}]=] -E false)\nendif()\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+  ${CMAKE_CURRENT_BINARY_DIR}/rastergi_suites_include.cmake)
 
 # The layering rule (tests/check_layers.cmake) over the real tree, and over a two-layer
 # fixture with one include across the rule, which it must refuse.

@@ -5,11 +5,11 @@
 // 1 mm wall, to exact black.
 #include <gtest/gtest.h>
 
-#include <sys/resource.h>
-
 #include <array>
 #include <cstdio>
+#include <fstream>
 #include <ostream>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -225,23 +225,41 @@ TEST(HardScene, FlippedWallMatchesReference) {
   EXPECT_LT(relmse(r.total, read_image(dir + "/reference/total.exr")), 0.003);
 }
 
+// Resets the process's peak resident set to what it holds now; false where the kernel
+// refuses.
+bool reset_peak_rss() {
+  std::ofstream f("/proc/self/clear_refs");
+  f << "5";
+  f.close();
+  return static_cast<bool>(f);
+}
+
+// VmHWM, the peak resident set since the last reset, in MiB; -1 where it is not found.
+double peak_rss_mib() {
+  std::ifstream f("/proc/self/status");
+  for (std::string line; std::getline(f, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;  // kB
+  return -1.0;
+}
+
 // A million-triangle mesh (the Cornell box with a 1M-triangle sphere) renders in bounded
 // memory, and to the image of the same room with a 10k-triangle sphere (at 64x64 the two
-// spheres differ by less than a pixel; measured relMSE 4.9e-5 between them, photon noise
-// mostly, and peak RSS 1057 MiB). ctest runs each test in a process of its own, so the
-// peak resident set is this test's. The sphere's triangles are finer than the lattice
-// spacing, so they share their corners' estimates (irradiance on the model: 17.7 s here,
-// 85 s when each triangle had three of its own).
+// spheres differ by less than a pixel; measured relMSE 2.1e-5 between them, photon noise
+// mostly, and peak RSS 1158 MiB; 4.9e-5 and 1057 MiB at 29865c9). The process runs other
+// tests too, so the peak resident set is reset at the start and read from VmHWM. The
+// sphere's triangles are finer than the lattice spacing, so they share their corners'
+// estimates (irradiance on the model: 8.2 s here, 85 s when each triangle had three of
+// its own).
 TEST(HardScene, MillionTriangleMeshRendersInBoundedMemory) {
+  ASSERT_TRUE(reset_peak_rss()) << "cannot reset the peak resident set (/proc/self/clear_refs)";
   RenderOptions o;
   o.width = o.height = 64;
   o.photons.global_photons = 250000;
   auto render = [&](unsigned tris) { return test::render_checked(tessellated_room(tris), o); };
   const Image coarse = render(10000).total;
   const RenderResult fine = render(1000000);
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  const double peak_mib = static_cast<double>(ru.ru_maxrss) / 1024.0;  // KiB on Linux
+  const double peak_mib = peak_rss_mib();
+  ASSERT_GT(peak_mib, 0.0) << "no VmHWM in /proc/self/status";
   const double e = relmse(fine.total, coarse);
   std::printf("1M-triangle room: relMSE %.3g against the 10k one, peak RSS %.0f MiB\n", e,
               peak_mib);
