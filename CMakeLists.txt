@@ -118,6 +118,7 @@ function(rg_layer name dir)
   cmake_parse_arguments(L "" "" "DEPS;LIBS;SOURCES" ${ARGN})
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cpp)
   list(FILTER srcs EXCLUDE REGEX "/main\\.cpp$")  # an executable's entry point
+  list(FILTER srcs EXCLUDE REGEX "_module\\.cpp$")  # a loadable module's, built on its own
   add_library(${name} STATIC ${srcs} ${L_SOURCES})
   target_compile_options(${name} PRIVATE ${RG_WARNINGS})
   target_link_libraries(${name} PUBLIC rg_root ${L_DEPS} ${L_LIBS})
@@ -126,8 +127,18 @@ function(rg_layer name dir)
   set_property(GLOBAL PROPERTY RG_LAYER_DEPS_${name} ${L_DEPS})
 endfunction()
 
+# OpenImageIO lives in a module of its own, loaded on the first image read or write
+# (host/base/image_io_abi.h says why), next to the rastergi executable.
+add_library(rastergi_image_io MODULE host/base/image_io_module.cpp)
+target_compile_options(rastergi_image_io PRIVATE ${RG_WARNINGS})
+target_link_libraries(rastergi_image_io PRIVATE rg_root OpenImageIO::OpenImageIO)
+set_target_properties(rastergi_image_io PROPERTIES CXX_VISIBILITY_PRESET hidden
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 rg_layer(rg_base host/base SOURCES ${RG_EMBED_CPP}
-  LIBS OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json Threads::Threads)
+  LIBS nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
+target_compile_definitions(rg_base PRIVATE
+  RASTERGI_IMAGE_IO_MODULE="$<TARGET_FILE:rastergi_image_io>")
+add_dependencies(rg_base rastergi_image_io)
 # The fuzz build compiles tinyobjloader's implementation into the scene library, so that
 # libFuzzer sees its branches and the sanitizers check it (Debian's is not instrumented).
 if(RASTERGI_FUZZ)

@@ -1,8 +1,11 @@
-// Images and their files (host/base/image.h): the EXR round trip and the downsample.
+// Images and their files (host/base/image.h): the EXR round trip, file errors and the
+// downsample.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <string>
 
 #include "host/base/error.h"
 #include "host/base/image.h"
@@ -29,6 +32,31 @@ TEST(Image, ExrRoundTripIsExactAndKeepsMetadata) {
   // No partial file is left behind.
   for (auto& f : std::filesystem::directory_iterator(dir))
     EXPECT_EQ(f.path().filename().string().find(".partial"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+// Errors from the image-file module come back as rg::Error naming the file.
+TEST(Image, FileErrorsNameTheFile) {
+  auto dir = std::filesystem::temp_directory_path() / "rastergi_image_errors";
+  std::filesystem::create_directories(dir);
+  const std::string junk = (dir / "junk.exr").string();
+  std::FILE* f = std::fopen(junk.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  std::fputs("not an image", f);
+  std::fclose(f);
+  auto message = [](auto&& call) {
+    try {
+      call();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string unreadable = message([&] { read_image(junk); });
+  EXPECT_EQ(unreadable.rfind(junk + ": cannot read image: ", 0), 0u) << unreadable;
+  const std::string missing = (dir / "none" / "x.exr").string();
+  const std::string unwritable = message([&] { write_exr(missing, Image(2, 2)); });
+  EXPECT_EQ(unwritable.rfind(missing + ": cannot write: ", 0), 0u) << unwritable;
   std::filesystem::remove_all(dir);
 }
 

@@ -1,5 +1,6 @@
 // Linear float RGB images and their files: EXR (float, zip-compressed, with metadata)
-// and PNG (sRGB, 8-bit, with an exposure), through OpenImageIO.
+// and PNG (sRGB, 8-bit, with an exposure), through OpenImageIO in a module loaded on
+// first use (image_io_abi.h).
 #pragma once
 
 #include <map>
