@@ -1,10 +1,16 @@
 // The OpenCL device layer (host/opencl/cl_context.h): the shared structs' sizes as the
 // device compiler sees them (cl/layout_probe.cl) against the host's, every embedded
-// kernel file builds, a build failure names its file and shows the log, and an unknown
-// device lists what was found.
+// kernel file builds, a build failure names its file and shows the log, program
+// binaries are cached, and an unknown device lists what was found.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
 
 #include "cl/photon_types.h"
 #include "host/base/embedded_files.h"
@@ -70,6 +76,63 @@ TEST(ClDevice, KernelBuildFailureNamesFileAndShowsLog) {
     EXPECT_NE(m.find("build log"), std::string::npos) << m;
     EXPECT_NE(m.find("undeclared_y"), std::string::npos) << m;  // the compiler's own words
   }
+}
+
+// Program binaries go to the cache folder and come back from it: a second context loads
+// the file without writing it again, a corrupt file is built again from source and
+// replaced, and an empty RASTERGI_CACHE_DIR keeps no file. Every program runs right.
+TEST(ClDevice, ProgramBinariesAreCachedAndAFaultyOneIsRebuilt) {
+  namespace fs = std::filesystem;
+  const fs::path dir = test::fresh_dir("rastergi_cl_cache");
+  const char* before = std::getenv("RASTERGI_CACHE_DIR");
+  const std::string saved = before ? before : "";
+  ::setenv("RASTERGI_CACHE_DIR", dir.c_str(), 1);
+  const std::string src = "__kernel void add(__global int* x) { x[get_global_id(0)] += 7; }";
+  auto build_and_run = [&] {
+    ClContext cl;
+    ClProgram p = cl.build_source("cache_probe.cl", src);
+    ClKernel k = make_kernel(p, "add");
+    std::vector<int> v{1, 2, 3};
+    ClMem m = cl.upload(v, CL_MEM_READ_WRITE);
+    set_args(k, m);
+    cl.run(k, v.size());
+    cl.read(m, v.data(), v.size() * sizeof(int));
+    EXPECT_EQ(v, (std::vector<int>{8, 9, 10}));
+  };
+  auto files = [&] {
+    std::vector<fs::path> out;
+    if (fs::exists(dir / "cl"))
+      for (const auto& e : fs::directory_iterator(dir / "cl")) out.push_back(e.path());
+    return out;
+  };
+  build_and_run();
+  ASSERT_EQ(files().size(), 1u);
+  const fs::path bin = files()[0];
+  const auto written = fs::last_write_time(bin);
+  build_and_run();
+  EXPECT_EQ(files().size(), 1u);
+  EXPECT_EQ(fs::last_write_time(bin), written) << "a cached binary was built again";
+  {
+    std::ofstream junk(bin, std::ios::binary | std::ios::trunc);
+    junk << "not a program binary";
+  }
+  build_and_run();
+  // PoCL's binary holds whatever work-group functions it has compiled by then, so its
+  // size varies; what matters is that the junk is gone and the new file loads as is.
+  std::ifstream back(bin, std::ios::binary);
+  const std::string now((std::istreambuf_iterator<char>(back)), std::istreambuf_iterator<char>());
+  EXPECT_NE(now, "not a program binary") << "the corrupt binary was not replaced";
+  const auto rewritten = fs::last_write_time(bin);
+  build_and_run();
+  EXPECT_EQ(fs::last_write_time(bin), rewritten) << "the replaced binary did not load";
+  fs::remove_all(dir);
+  ::setenv("RASTERGI_CACHE_DIR", "", 1);
+  build_and_run();
+  EXPECT_FALSE(fs::exists(dir));
+  if (before)
+    ::setenv("RASTERGI_CACHE_DIR", saved.c_str(), 1);
+  else
+    ::unsetenv("RASTERGI_CACHE_DIR");
 }
 
 TEST(ClDevice, UnknownDeviceListsWhatWasFound) {

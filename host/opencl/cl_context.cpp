@@ -11,6 +11,7 @@
 #include "host/base/embedded_files.h"
 #include "host/base/error.h"
 #include "host/base/trace.h"
+#include "host/opencl/cl_program_cache.h"
 
 namespace rg {
 namespace {
@@ -164,6 +165,10 @@ ClContext::ClContext(const ClOptions& options) {
   queue_ = ClQueue(clCreateCommandQueue(context_.get(), device_, CL_QUEUE_PROFILING_ENABLE, &err));
   CL_CHECK(err);
   include_dir_ = write_include_dir();
+  cache_folder_ = cl_cache_folder();
+  cache_salt_ = info_.platform_name + "\n" + info_.device_name + "\n" +
+                device_string(device_, CL_DEVICE_VERSION) + "\n" +
+                device_string(device_, CL_DRIVER_VERSION) + "\n" + kernels_hash();
 }
 
 ClProgram ClContext::build(const std::string& file, const std::string& options) const {
@@ -172,12 +177,28 @@ ClProgram ClContext::build(const std::string& file, const std::string& options) 
 
 ClProgram ClContext::build_source(const std::string& name, const std::string& source,
                                   const std::string& options) const {
+  // The include folder's name carries the headers' hash, so the options name them too.
+  const std::string opts = "-cl-std=CL1.2 -I " + include_dir_ + " " + options;
+  const std::string cached = cache_folder_.empty()
+                                 ? std::string()
+                                 : cl_cache_file(cache_folder_, {cache_salt_, name, source, opts});
+  if (!cached.empty())
+    if (const auto bin = read_cl_binary(cached)) {
+      const unsigned char* bytes = bin->data();
+      const std::size_t len = bin->size();
+      cl_int status = CL_SUCCESS, err = CL_SUCCESS;
+      ClProgram prog(
+          clCreateProgramWithBinary(context_.get(), 1, &device_, &len, &bytes, &status, &err));
+      // A binary the driver refuses (another PoCL or LLVM) is built again from source.
+      if (err == CL_SUCCESS && status == CL_SUCCESS &&
+          clBuildProgram(prog.get(), 1, &device_, opts.c_str(), nullptr, nullptr) == CL_SUCCESS)
+        return prog;
+    }
   const char* src = source.c_str();
   std::size_t len = source.size();
   cl_int err = CL_SUCCESS;
   ClProgram prog(clCreateProgramWithSource(context_.get(), 1, &src, &len, &err));
   CL_CHECK(err);
-  std::string opts = "-cl-std=CL1.2 -I " + include_dir_ + " " + options;
   err = clBuildProgram(prog.get(), 1, &device_, opts.c_str(), nullptr, nullptr);
   if (err != CL_SUCCESS) {
     std::size_t n = 0;
@@ -187,6 +208,16 @@ ClProgram ClContext::build_source(const std::string& name, const std::string& so
     while (!log.empty() && (log.back() == '\0' || log.back() == '\n')) log.pop_back();
     throw Error("cl/" + name + ": OpenCL kernel build failed (" + cl_error_name(err) + ") on " +
                 info_.device_name + "; build log:\n" + log);
+  }
+  if (!cached.empty()) {
+    std::size_t size = 0;
+    CL_CHECK(clGetProgramInfo(prog.get(), CL_PROGRAM_BINARY_SIZES, sizeof size, &size, nullptr));
+    if (size > 0) {
+      std::vector<unsigned char> bin(size);
+      unsigned char* out = bin.data();
+      CL_CHECK(clGetProgramInfo(prog.get(), CL_PROGRAM_BINARIES, sizeof out, &out, nullptr));
+      write_cl_binary(cached, bin);
+    }
   }
   return prog;
 }

@@ -71,7 +71,8 @@ class ClContext {
   cl_device_id device() const { return device_; }
   const ClDeviceInfo& info() const { return info_; }
 
-  // Builds cl/<file> from the embedded kernels; #include resolves among them.
+  // Builds cl/<file> from the embedded kernels; #include resolves among them. The
+  // binary is kept in cl_cache_folder() and loaded from there next time.
   // A failure throws with the file name and the compiler's build log.
   ClProgram build(const std::string& file, const std::string& options = {}) const;
   // Builds `source` as if it were the file `name` (tests use it for bad kernels).
@@ -100,7 +101,9 @@ class ClContext {
   ClContextHandle context_;
   ClQueue queue_;
   std::string queue_name_;
-  std::string include_dir_;  // the embedded cl/ files, written once for #include
+  std::string include_dir_;   // the embedded cl/ files, written once for #include
+  std::string cache_folder_;  // program binaries (cl_program_cache.h); empty: none
+  std::string cache_salt_;    // platform, device and driver: part of a binary's name
 };
 
 ClKernel make_kernel(const ClProgram& program, const char* name);

@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "host/base/error.h"
+#include "host/base/trace.h"
 
 namespace rg {
 namespace {
@@ -51,21 +52,31 @@ double ward_error(Vec x, Vec nx, Vec xr, Vec nr, double radius, double accuracy)
 }
 
 // Records by cell of a uniform grid whose cells are at least the longest reach wide,
-// so a point's records are in the 27 cells around its own.
+// so a point's records are in the 27 cells around its own. The points come in pixel
+// order, so neighbours mostly share a cell: the 27 cells' records are gathered once per
+// cell met, not once per point.
 class RecordGrid {
  public:
   explicit RecordGrid(double cell) : inv_(1.0 / cell) {}
-  void add(Vec p, uint32_t record) { cells_[key(cell_of(p))].push_back(record); }
+  void add(Vec p, uint32_t record) {
+    cells_[key(cell_of(p))].push_back(record);
+    near_valid_ = false;
+  }
   template <typename F>
   void for_near(Vec p, F&& f) const {
     const auto c = cell_of(p);
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
-          if (it == cells_.end()) continue;
-          for (const uint32_t r : it->second) f(r);
-        }
+    if (!near_valid_ || c != near_cell_) {
+      near_.clear();
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const auto it = cells_.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
+            if (it != cells_.end()) near_.insert(near_.end(), it->second.begin(), it->second.end());
+          }
+      near_cell_ = c;
+      near_valid_ = true;
+    }
+    for (const uint32_t r : near_) f(r);
   }
 
  private:
@@ -81,6 +92,9 @@ class RecordGrid {
   }
   double inv_;
   std::unordered_map<uint64_t, std::vector<uint32_t>> cells_;
+  mutable std::vector<uint32_t> near_;  // the records of the 27 cells around near_cell_
+  mutable std::array<int64_t, 3> near_cell_{};
+  mutable bool near_valid_ = false;
 };
 
 double longest_reach(const std::vector<float>& radii, double accuracy) {
@@ -163,13 +177,16 @@ std::vector<uint32_t> place_records(const std::vector<RgGatherPoint>& points,
 std::vector<float> interpolate_records(const std::vector<RgGatherPoint>& points,
                                        const std::vector<float>& radii,
                                        const std::vector<uint32_t>& records,
-                                       const std::vector<float>& record_irradiance,
-                                       float accuracy) {
+                                       const std::vector<float>& record_irradiance, float accuracy,
+                                       int channels) {
   check_sizes(points, radii, accuracy);
-  if (record_irradiance.size() != 3 * records.size())
-    throw Error("internal error: irradiance cache values are not three per record");
+  if (channels < 1 || channels > kMaxInterpolatedChannels ||
+      record_irradiance.size() != static_cast<std::size_t>(channels) * records.size())
+    throw Error("internal error: irradiance cache values are not " + std::to_string(channels) +
+                " per record");
+  const auto nc = static_cast<std::size_t>(channels);
   RecordGrid grid(longest_reach(radii, accuracy));
-  std::vector<float> out(3 * points.size(), 0.0f);
+  std::vector<float> out(nc * points.size(), 0.0f);
   std::vector<int64_t> own(points.size(), -1);
   for (std::size_t r = 0; r < records.size(); ++r) {
     if (records[r] >= points.size()) throw Error("internal error: record index out of range");
@@ -179,11 +196,12 @@ std::vector<float> interpolate_records(const std::vector<RgGatherPoint>& points,
   const double inv_a = 1.0 / accuracy;
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (own[i] >= 0) {
-      for (int c = 0; c < 3; ++c) out[3 * i + c] = record_irradiance[3 * own[i] + c];
+      for (std::size_t c = 0; c < nc; ++c)
+        out[nc * i + c] = record_irradiance[nc * static_cast<std::size_t>(own[i]) + c];
       continue;
     }
     const Vec x = pos(points[i]), n = unit_normal(points[i]);
-    double sum[3] = {0.0, 0.0, 0.0}, wsum = 0.0, best_eps = 1e300;
+    double sum[kMaxInterpolatedChannels] = {}, wsum = 0.0, best_eps = 1e300;
     int64_t best = -1;
     grid.for_near(x, [&](uint32_t r) {
       const RgGatherPoint& q = points[records[r]];
@@ -196,7 +214,7 @@ std::vector<float> interpolate_records(const std::vector<RgGatherPoint>& points,
       }
       // At eps -> 0 the record is at x: it alone decides.
       const double w = 1.0 / std::max(eps, 1e-9) - inv_a;
-      for (int c = 0; c < 3; ++c) sum[c] += w * record_irradiance[3 * r + c];
+      for (std::size_t c = 0; c < nc; ++c) sum[c] += w * record_irradiance[nc * r + c];
       wsum += w;
     });
     if (best < 0)
@@ -204,9 +222,9 @@ std::vector<float> interpolate_records(const std::vector<RgGatherPoint>& points,
                   " has no record serving it");
     // Every eps of a served point is below a, so wsum > 0 unless all of them round to
     // a: then the nearest record's value, never a silent 0.
-    for (int c = 0; c < 3; ++c)
-      out[3 * i + c] = wsum > 0.0 ? static_cast<float>(sum[c] / wsum)
-                                  : record_irradiance[3 * static_cast<std::size_t>(best) + c];
+    for (std::size_t c = 0; c < nc; ++c)
+      out[nc * i + c] = wsum > 0.0 ? static_cast<float>(sum[c] / wsum)
+                                   : record_irradiance[nc * static_cast<std::size_t>(best) + c];
   }
   return out;
 }
@@ -244,7 +262,11 @@ CachedIrradiance cached_irradiance(FinalGather& gather, const std::vector<RgGath
   c.peak_bytes = gather.last_peak_bytes();
   const std::vector<float> radii =
       harmonic_radii(points, pilot, inverse, settings.max_radius_fraction * gather.radius());
-  const std::vector<uint32_t> records = place_records(points, radii, settings.accuracy);
+  std::vector<uint32_t> records;
+  {
+    trace::Scope scope("place records");
+    records = place_records(points, radii, settings.accuracy);
+  }
   std::vector<RgGatherPoint> record_points;
   record_points.reserve(records.size());
   for (const uint32_t r : records) record_points.push_back(points[r]);
@@ -257,10 +279,30 @@ CachedIrradiance cached_irradiance(FinalGather& gather, const std::vector<RgGath
       pilot_seconds < 0.0 || record_seconds < 0.0 ? -1.0 : pilot_seconds + record_seconds;
   c.layers = std::max(c.layers, gather.last_layers());
   c.peak_bytes = std::max(c.peak_bytes, gather.last_peak_bytes());
-  c.irradiance = interpolate_records(points, radii, records, e, settings.accuracy);
   // The interpolation is linear in the records' values, so the halves' difference
-  // interpolates alike (what it measures is the records' noise, not the interpolation's).
-  c.noise = interpolate_records(points, radii, records, gather.last_noise(), settings.accuracy);
+  // interpolates alike (what it measures is the records' noise, not the interpolation's):
+  // both go through one pass, six channels a record.
+  const std::vector<float>& noise = gather.last_noise();
+  if (noise.size() != e.size())
+    throw Error("internal error: the gather's noise is not one per irradiance value");
+  std::vector<float> both(2 * e.size());
+  for (std::size_t r = 0; r < records.size(); ++r)
+    for (std::size_t k = 0; k < 3; ++k) {
+      both[6 * r + k] = e[3 * r + k];
+      both[6 * r + 3 + k] = noise[3 * r + k];
+    }
+  {
+    trace::Scope scope("interpolate records");
+    const std::vector<float> mixed =
+        interpolate_records(points, radii, records, both, settings.accuracy, 6);
+    c.irradiance.resize(3 * points.size());
+    c.noise.resize(3 * points.size());
+    for (std::size_t i = 0; i < points.size(); ++i)
+      for (std::size_t k = 0; k < 3; ++k) {
+        c.irradiance[3 * i + k] = mixed[6 * i + k];
+        c.noise[3 * i + k] = mixed[6 * i + 3 + k];
+      }
+  }
   c.records = records.size();
   return c;
 }

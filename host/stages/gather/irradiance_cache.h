@@ -50,14 +50,17 @@ std::vector<float> harmonic_radii(const std::vector<RgGatherPoint>& points,
 std::vector<uint32_t> place_records(const std::vector<RgGatherPoint>& points,
                                     const std::vector<float>& radii, float accuracy);
 
-// Every point's irradiance (RGB) from the records' (RGB per record, in `records`'
-// order): a record's own point takes its value; another point the mean over the records
-// that serve it, weighted by 1 / eps - 1 / a (0 at the edge of a record's reach, so the
-// result is continuous). Throws if a point has no record serving it.
+// Every point's irradiance (`channels` values a point, RGB by default) from the records'
+// (as many per record, in `records`' order): a record's own point takes its value;
+// another point the mean over the records that serve it, weighted by 1 / eps - 1 / a (0
+// at the edge of a record's reach, so the result is continuous). Throws if a point has
+// no record serving it.
+constexpr int kMaxInterpolatedChannels = 8;
 std::vector<float> interpolate_records(const std::vector<RgGatherPoint>& points,
                                        const std::vector<float>& radii,
                                        const std::vector<uint32_t>& records,
-                                       const std::vector<float>& record_irradiance, float accuracy);
+                                       const std::vector<float>& record_irradiance, float accuracy,
+                                       int channels = 3);
 
 struct CachedIrradiance {
   std::vector<float> irradiance;  // RGB per point
