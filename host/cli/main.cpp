@@ -7,10 +7,12 @@
 #include <vector>
 
 #include "host/base/error.h"
+#include "host/base/huge_pages.h"
 #include "host/cli/command.h"
 #include "host/reference/reference_part.h"
 
 int main(int argc, char** argv) {
+  rg::use_huge_pages(argv);
   CLI::App app{"rastergi: rasterization-based global illumination (photon mapping + Vulkan)"};
   app.require_subcommand(0, 1);
   app.fallthrough();  // global options may follow the subcommand
