@@ -69,7 +69,12 @@ PhotonDensity::PhotonDensity(const ClContext& cl, const std::vector<RgPhoton>& p
                              const DensityGeometry* geometry)
     : cl_(cl),
       count_(photons.size()),
-      photons_(cl.upload(photons)),
+      // On the host's own memory where the device can use it (PoCL on the CPU does): a
+      // copy of a large map doubled the stage's peak memory (30M photons: 55.8M stored,
+      // 3.6 GB a copy).
+      photons_(photons.empty() ? cl.upload(photons)
+                               : cl.buffer(photons.size() * sizeof(RgPhoton),
+                                           CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, photons.data())),
       bounds_(cl.upload(kd_tree_bounds(photons))),
       program_(cl.build("photon_density.cl")) {
   const DensityGeometry none;

@@ -57,8 +57,10 @@ struct DensityResult {
 
 class PhotonDensity {
  public:
-  // Uploads the map (kd-tree order) once; estimates then run against it. Without
-  // geometry every photon in the ball counts and the box filter divides by pi r^2.
+  // Hands the map (kd-tree order) to the device once, in place where the device can
+  // read host memory (`photons` must then outlive this object and stay unchanged);
+  // estimates then run against it. Without geometry every photon in the ball counts and
+  // the box filter divides by pi r^2.
   PhotonDensity(const ClContext& cl, const std::vector<RgPhoton>& photons,
                 const DensityGeometry* geometry = nullptr);
   DensityResult estimate(const std::vector<RgQuery>& queries, const DensitySettings& s) const;
