@@ -36,7 +36,6 @@ Module load_module() {
 #ifdef RASTERGI_IMAGE_IO_MODULE
   paths.push_back(RASTERGI_IMAGE_IO_MODULE);
 #endif
-  std::string why;
   for (const std::string& path : paths) {
     if (!std::filesystem::exists(path)) {
       tried.push_back(path + " (not there)");

@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -48,7 +49,10 @@ void write_cl_binary(const std::string& file, const std::vector<unsigned char>& 
   std::error_code ec;
   fs::create_directories(fs::path(file).parent_path(), ec);
   if (ec) return;
-  const std::string part = file + ".part" + std::to_string(::getpid());
+  // Two threads of one process (the caustic stage has its own) may write the same file.
+  static std::atomic<unsigned> serial{0};
+  const std::string part =
+      file + ".part" + std::to_string(::getpid()) + "." + std::to_string(serial++);
   {
     std::ofstream out(part, std::ios::binary);
     out.write(reinterpret_cast<const char*>(bytes.data()),
