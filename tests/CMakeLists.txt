@@ -31,8 +31,8 @@ set(RG_SLOW_TESTS Bvh.HundredThousandTriangleSoupMatchesBruteForce
     CyclesPeer.TintedSpecularsAndAWideImageAsOurPathTracer)
 list(JOIN RG_SLOW_TESTS ":" RG_SLOW_FILTER)
 # Lavapipe and PoCL each use every core; tests that run both in parallel only thrash, so
-# every case runs serially. A case is a whole suite: the longest (HardScene.slow) takes
-# about 2.5 min here.
+# every case runs serially. A case is a whole suite: the longest (Render.slow) took 100 s
+# on a 2-core machine.
 set(RG_SUITES_FILE ${CMAKE_CURRENT_BINARY_DIR}/rastergi_suites.cmake)
 add_custom_command(TARGET rastergi_tests POST_BUILD
   COMMAND ${CMAKE_COMMAND} -DTEST_EXE=$<TARGET_FILE:rastergi_tests> -DOUT=${RG_SUITES_FILE}
