@@ -1,12 +1,11 @@
 // OpenCL device selection, program builds and buffers.
 #include "host/opencl/cl_context.h"
 
-#include <unistd.h>
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 
 #include "host/base/embedded_files.h"
 #include "host/base/error.h"
@@ -107,12 +106,11 @@ const Found& choose(const std::vector<Found>& all, const std::string& want) {
 // FNV-1a over the embedded kernel sources: names the include folder, so a new build
 // never sees an old build's headers and PoCL's program cache keeps hitting.
 std::string kernels_hash() {
-  std::uint64_t h = 1469598103934665603ull;
+  std::uint64_t h = kFnv1aBasis;
   for (const EmbeddedFile& f : embedded_files()) {
     if (std::string_view(f.path).substr(0, 3) != "cl/") continue;
-    for (const char* c = f.path; *c; ++c)
-      h = (h ^ static_cast<unsigned char>(*c)) * 1099511628211ull;
-    for (std::size_t i = 0; i < f.size; ++i) h = (h ^ f.data[i]) * 1099511628211ull;
+    h = fnv1a(f.path, std::strlen(f.path), h);
+    h = fnv1a(f.data, f.size, h);
   }
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
@@ -131,16 +129,9 @@ std::string write_include_dir() {
     if (p.substr(0, 3) != "cl/") continue;
     fs::path target = dir / std::string(p.substr(3));
     if (fs::exists(target, ec) && fs::file_size(target, ec) == f.size) continue;
-    // Write then rename, so a concurrent rastergi never reads half a header.
-    fs::path part = target;
-    part += ".part" + std::to_string(::getpid());
-    {
-      std::ofstream out(part, std::ios::binary);
-      out.write(reinterpret_cast<const char*>(f.data), static_cast<std::streamsize>(f.size));
-      if (!out) throw Error("cannot write " + part.string());
-    }
-    fs::rename(part, target, ec);
-    if (ec) throw Error("cannot write " + target.string() + ": " + ec.message());
+    // So that a concurrent rastergi never reads half a header.
+    const std::string why = write_file_replacing(target.string(), f.data, f.size);
+    if (!why.empty()) throw Error("cannot write " + target.string() + ": " + why);
   }
   return dir.string();
 }

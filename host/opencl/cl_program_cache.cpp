@@ -25,10 +25,11 @@ std::string cl_cache_folder() {
 }
 
 std::string cl_cache_file(const std::string& folder, const std::vector<std::string>& parts) {
-  std::uint64_t h = 1469598103934665603ull;
+  std::uint64_t h = kFnv1aBasis;
+  const unsigned char separator = 0xff;  // no text byte equals it
   for (const std::string& p : parts) {
-    for (const char c : p) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-    h = (h ^ 0xffu) * 1099511628211ull;  // a separator no text byte equals
+    h = fnv1a(p.data(), p.size(), h);
+    h = fnv1a(&separator, 1, h);
   }
   char name[32];
   std::snprintf(name, sizeof name, "%016llx.bin", static_cast<unsigned long long>(h));
@@ -45,26 +46,38 @@ std::optional<std::vector<unsigned char>> read_cl_binary(const std::string& file
 }
 
 void write_cl_binary(const std::string& file, const std::vector<unsigned char>& bytes) {
-  namespace fs = std::filesystem;
   std::error_code ec;
-  fs::create_directories(fs::path(file).parent_path(), ec);
-  if (ec) return;
+  std::filesystem::create_directories(std::filesystem::path(file).parent_path(), ec);
+  if (!ec) write_file_replacing(file, bytes.data(), bytes.size());
+}
+
+std::uint64_t fnv1a(const void* data, std::size_t size, std::uint64_t h) {
+  const auto* b = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  return h;
+}
+
+std::string write_file_replacing(const std::string& file, const void* data, std::size_t size) {
+  namespace fs = std::filesystem;
   // Two threads of one process (the caustic stage has its own) may write the same file.
   static std::atomic<unsigned> serial{0};
   const std::string part =
       file + ".part" + std::to_string(::getpid()) + "." + std::to_string(serial++);
+  std::error_code ec;
   {
     std::ofstream out(part, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(bytes.data()),
-              static_cast<std::streamsize>(bytes.size()));
+    out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
     if (!out) {
       out.close();
       fs::remove(part, ec);
-      return;
+      return "cannot write " + part;
     }
   }
   fs::rename(part, file, ec);
-  if (ec) fs::remove(part, ec);
+  if (!ec) return {};
+  const std::string why = ec.message();
+  fs::remove(part, ec);
+  return why;
 }
 
 }  // namespace rg

@@ -7,6 +7,8 @@
 // refuses is built again from source and replaced.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,8 +26,18 @@ std::string cl_cache_file(const std::string& folder, const std::vector<std::stri
 // The file's bytes, or nothing where it is missing or unreadable.
 std::optional<std::vector<unsigned char>> read_cl_binary(const std::string& file);
 
-// Writes through a temporary name and a rename, so a concurrent run reads a whole file
-// or none. A cache that cannot be written is not an error: the next run builds again.
+// Writes through write_file_replacing. A cache that cannot be written is not an error:
+// the next run builds again.
 void write_cl_binary(const std::string& file, const std::vector<unsigned char>& bytes);
+
+// FNV-1a over `size` bytes, going on from `h` (names the cache's files and the headers'
+// folder).
+constexpr std::uint64_t kFnv1aBasis = 1469598103934665603ull;
+std::uint64_t fnv1a(const void* data, std::size_t size, std::uint64_t h = kFnv1aBasis);
+
+// Writes `file` through a temporary name of this write's own and a rename, so that a
+// concurrent reader (another run, another thread) sees a whole file or none. Returns ""
+// or why it failed.
+std::string write_file_replacing(const std::string& file, const void* data, std::size_t size);
 
 }  // namespace rg
