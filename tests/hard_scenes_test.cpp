@@ -245,10 +245,10 @@ double peak_rss_mib() {
 // A million-triangle mesh (the Cornell box with a 1M-triangle sphere) renders in bounded
 // memory, and to the image of the same room with a 10k-triangle sphere (at 64x64 the two
 // spheres differ by less than a pixel; measured relMSE 2.1e-5 between them, photon noise
-// mostly, and peak RSS 1158 MiB; 4.9e-5 and 1057 MiB at 29865c9). The process runs other
+// mostly, and peak RSS 923 MiB; 4.9e-5 and 1057 MiB at 29865c9). The process runs other
 // tests too, so the peak resident set is reset at the start and read from VmHWM. The
 // sphere's triangles are finer than the lattice spacing, so they share their corners'
-// estimates (irradiance on the model: 8.2 s here, 85 s when each triangle had three of
+// estimates (irradiance on the model: 7.3 s here, 85 s when each triangle had three of
 // its own).
 TEST(HardScene, MillionTriangleMeshRendersInBoundedMemory) {
   ASSERT_TRUE(reset_peak_rss()) << "cannot reset the peak resident set (/proc/self/clear_refs)";

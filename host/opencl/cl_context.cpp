@@ -157,9 +157,10 @@ ClContext::ClContext(const ClOptions& options) {
   CL_CHECK(err);
   include_dir_ = write_include_dir();
   cache_folder_ = cl_cache_folder();
+  // The headers' hash is in the options (the include folder's name), not here.
   cache_salt_ = info_.platform_name + "\n" + info_.device_name + "\n" +
                 device_string(device_, CL_DEVICE_VERSION) + "\n" +
-                device_string(device_, CL_DRIVER_VERSION) + "\n" + kernels_hash();
+                device_string(device_, CL_DRIVER_VERSION);
 }
 
 ClProgram ClContext::build(const std::string& file, const std::string& options) const {
