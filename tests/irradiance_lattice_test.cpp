@@ -38,6 +38,7 @@ IrradianceLattice furnace_lattice(const Scene& s, const DensitySettings& d, unsi
   ClScene cs(cl, s);
   PhotonStageSettings ps;
   ps.global_photons = photons;
+  ps.caustic_photons = 0;
   PhotonMaps m = trace_photon_maps(cl, cs, s, ps, 1);
   const DensityGeometry geo = density_geometry(s, cs.arrays, d.max_radius);
   PhotonDensity dens(cl, m.global, &geo);

@@ -37,6 +37,7 @@ TEST(Photons, StoredPowerEqualsLightPowerInABlackBox) {
   ClScene cs(cl, s);
   PhotonStageSettings ps;
   ps.global_photons = 200000;
+  ps.caustic_photons = 0;
   PhotonMaps m = trace_photon_maps(cl, cs, s, ps, 1);
   EXPECT_EQ(m.global.size(), ps.global_photons);
   for (int c = 0; c < 3; ++c) {

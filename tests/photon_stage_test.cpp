@@ -29,7 +29,7 @@ StageRun run(const std::string& name) {
   StageRun s{load_scene(test::source_path("scenes/" + name)), {}, {}};
   ClContext cl;
   ClScene cs(cl, s.scene);
-  PhotonStageSettings ps;  // the defaults: 1M global and 1M caustic photons
+  PhotonStageSettings ps;  // the defaults: the counts planned from the scene
   PhotonStage st = run_photon_stage(cl, cs, s.scene, ps, 1);
   s.view = render_photon_view(cl, cs, s.scene, st, kRes, kRes, kSpp, 1);
   s.hits = first_diffuse_hits(cl, cs, s.scene, kRes, kRes, kSpp, 1, nullptr);

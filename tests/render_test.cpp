@@ -95,7 +95,9 @@ void expect_emitted_matches(const Image& x, const Image& ref, double whole_bound
 Image provisional_indirect(const Scene& s, const RenderResult& r) {
   ClContext cl;
   ClScene cs(cl, s);
-  PhotonMaps maps = trace_photon_maps(cl, cs, s, RenderOptions().photons, RenderOptions().seed);
+  const RenderOptions o;  // the render's defaults, its counts planned as the render plans them
+  PhotonMaps maps =
+      trace_photon_maps(cl, cs, s, with_photon_budget(cl, cs, s, o.photons, o.seed), o.seed);
   std::vector<RgPhoton> sub;
   for (const RgPhoton& p : maps.global)
     if (p.prev == RG_PREV_DIFFUSE) sub.push_back(p);

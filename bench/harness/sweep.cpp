@@ -14,7 +14,9 @@
 #include "bench/harness/svg_plot.h"
 #include "host/base/error.h"
 #include "host/base/image.h"
+#include "host/opencl/cl_scene.h"
 #include "host/reference/path_tracer.h"
+#include "host/stages/photons/photon_budget.h"
 
 namespace rg {
 namespace {
@@ -62,6 +64,9 @@ std::vector<CostError> front_of(const SweepResult& r, const std::string& method)
 }  // namespace
 
 std::vector<SweepConfig> sweep_grid(const std::string& grid, const RenderOptions& base) {
+  if (base.photons.global_photons == kPhotonsFromScene ||
+      base.photons.caustic_photons == kPhotonsFromScene)
+    throw Error("sweep_grid: the photon counts must be planned first (planned_base)");
   std::vector<SweepConfig> g;
   auto scaled = [](unsigned v, double f) {
     return static_cast<unsigned>(std::max(1.0, std::round(v * f)));
@@ -266,9 +271,15 @@ struct SweepRun {
 
 }  // namespace
 
+RenderOptions planned_base(const ClContext& cl, const Scene& scene, RenderOptions base) {
+  const ClScene cs(cl, scene);
+  base.photons = with_photon_budget(cl, cs, scene, base.photons, base.seed);
+  return base;
+}
+
 SweepResult run_sweep(vk::Context& vk, const ClContext& cl, const Scene& scene,
                       const RenderOptions& base, const SweepSettings& st) {
-  SweepRun run(scene, base, st);
+  SweepRun run(scene, planned_base(cl, scene, base), st);
   const std::string blender = run.peer_blender(false);
   run.warm_up(vk, cl, 0);
   for (std::size_t i = 0; i < run.grid.size(); ++i) run.rastergi_point(vk, cl, i);
@@ -287,12 +298,15 @@ SweepResult run_sweep(vk::Context& vk, const ClContext& cl, const Scene& scene,
 }
 
 std::size_t sweep_task_count(const SweepSettings& st, const RenderOptions& base) {
-  return sweep_grid(st.grid, base).size() + (st.peer.empty() ? 1 : 2);
+  // The grid's size does not depend on the photon counts, so none need planning here.
+  RenderOptions counted = base;
+  counted.photons.global_photons = counted.photons.caustic_photons = 1;
+  return sweep_grid(st.grid, counted).size() + (st.peer.empty() ? 1 : 2);
 }
 
 SweepResult run_sweep_task(vk::Context& vk, const ClContext& cl, const Scene& scene,
                            const RenderOptions& base, const SweepSettings& st, std::size_t task) {
-  SweepRun run(scene, base, st);
+  SweepRun run(scene, planned_base(cl, scene, base), st);
   const std::size_t last = sweep_task_count(st, base) - 1;
   if (task > last)
     throw Error("--task " + std::to_string(task) + ": the " + st.grid + " grid has tasks 0 to " +

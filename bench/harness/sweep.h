@@ -25,7 +25,12 @@ struct SweepConfig {
 
 // "full": a ladder where every knob scales together (each step about twice the cost)
 // and one knob at a time around the defaults; "quick": three cheap settings (tests).
+// The steps scale the base's photon counts, so `base` must give them (planned_base).
 std::vector<SweepConfig> sweep_grid(const std::string& grid, const RenderOptions& base);
+
+// `base` with the photon counts it leaves to the scene planned as a render plans them
+// (photon_budget.h), so that the sweep's "defaults" step is the default render.
+RenderOptions planned_base(const ClContext& cl, const Scene& scene, RenderOptions base);
 
 struct SweepPoint {
   std::string method;  // "rastergi", "path tracer" or "cycles"

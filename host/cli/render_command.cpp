@@ -84,6 +84,8 @@ int run_render(const RenderArgs& a, const Common& c) {
   for (const StageTime& s : r.stages)
     std::fprintf(stderr, "%-56s %10.3f %10.3f\n", s.name.c_str(), s.host_seconds, s.device_seconds);
   std::fprintf(stderr, "%-56s %10.3f\n", "total (wall)", r.seconds);
+  if (!r.photon_budget.summary.empty())
+    std::fprintf(stderr, "%s\n", r.photon_budget.summary.c_str());
   std::fprintf(stderr, "estimated relMSE (noise only):");
   for (std::size_t t = 0; t < kTermNames.size(); ++t)
     std::fprintf(stderr, " %s %.3g,", kTermNames[t], r.error_estimate.terms[t]);

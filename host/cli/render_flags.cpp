@@ -64,10 +64,17 @@ Flag<Outer> within(const Flag<Inner>& f, Get inner) {
 const std::vector<Flag<PhotonStageSettings>>& photon_flags() {
   using S = PhotonStageSettings;
   static const std::vector<Flag<S>> flags = {
-      number<S>("--photons", "Global photons emitted", RG_FIELD(S, global_photons),
-                CLI::Range(1u, 1u << 28), std::optional<unsigned>{}),
-      number<S>("--caustic-photons", "Photons aimed at mirror/glass objects (0: no caustic map)",
-                RG_FIELD(S, caustic_photons), CLI::Range(0u, 1u << 28), std::optional<unsigned>{}),
+      number<S>("--photons",
+                "Global photons emitted (default: from the scene, 250k to 8M, planned from a "
+                "pilot pass so that the map's k-NN radius is at most 1% of the scene's diagonal "
+                "and its caustic photons' mostly below their search cap)",
+                RG_FIELD(S, global_photons), CLI::Range(1u, 1u << 28),
+                std::optional{kPhotonsFromScene}),
+      number<S>("--caustic-photons",
+                "Photons aimed at mirror/glass objects (0: no caustic map; default: from the "
+                "scene, 250k to 8M, as for --photons)",
+                RG_FIELD(S, caustic_photons), CLI::Range(0u, 1u << 28),
+                std::optional{kPhotonsFromScene}),
       number<S>("--k", "Neighbours for the irradiance on the model", RG_FIELD(S, k_global),
                 CLI::Range(1u, unsigned(RG_KNN_MAX)), std::optional<unsigned>{}),
       number<S>("--irradiance-count",

@@ -213,6 +213,7 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   PhotonStage photons = trace_photons(cl, cs, scene, ps, o.seed);
   r.global_photons = photons.maps.global.size();
   r.caustic_photons = photons.maps.caustic.size();
+  r.photon_budget = photons.budget;
   clock.end(photons.maps.global_stats.trace_seconds + photons.maps.caustic_stats.trace_seconds);
 
   // What the final gather reads: the outgoing radiance albedo/pi * E of every diffuse
@@ -315,8 +316,9 @@ void write_render(const std::string& dir, const Scene& scene, const RenderResult
   j["light_samples"] = r.light_samples;
   j["direct_exact_emitters"] = r.direct_exact_emitters;
   j["shadow_res"] = o.shadow_res;
-  j["photons"] = {{"global_emitted", o.photons.global_photons},
-                  {"caustic_emitted", o.photons.caustic_photons},
+  j["photons"] = {{"global_emitted", r.photon_budget.global_photons},
+                  {"caustic_emitted", r.photon_budget.caustic_photons},
+                  {"planned", r.photon_budget.summary},
                   {"global_stored", r.global_photons},
                   {"caustic_stored", r.caustic_photons},
                   {"k", o.photons.k_global},

@@ -19,6 +19,7 @@
 #include "host/scene/scene.h"
 #include "host/stages/gather/final_gather.h"
 #include "host/stages/gather/irradiance_cache.h"
+#include "host/stages/photons/photon_budget.h"
 #include "host/stages/photons/photon_settings.h"
 #include "host/stages/primary/aovs.h"
 #include "host/stages/primary/gather_points.h"
@@ -64,9 +65,10 @@ struct RenderResult {
   Aovs aovs;                              // albedo, normal, depth of the first hits
   double overlap_seconds = 0.0;           // wall time from the caustics' start to both finishing
   std::size_t global_photons = 0, caustic_photons = 0, irradiance_samples = 0,
-              irradiance_estimates = 0;
-  float irradiance_spacing = 0.0f;      // the lattice's, as used (the option's 0: derived)
-  unsigned irradiance_range_count = 0;  // its estimates' fixed-radius count (0: k-NN)
+              irradiance_estimates = 0;  // photons: stored
+  PhotonBudget photon_budget;            // the counts emitted, and how they were planned
+  float irradiance_spacing = 0.0f;       // the lattice's, as used (the option's 0: derived)
+  unsigned irradiance_range_count = 0;   // its estimates' fixed-radius count (0: k-NN)
   std::uint32_t gather_layers = 0;
   std::size_t gather_records = 0;  // points the final gather ran for (all of them without cache)
   std::uint64_t gather_peak_bytes = 0;

@@ -19,6 +19,9 @@ enum Knob { kLights, kDirections, kCaustics, kPixels, kNumKnobs };
 // The pilot's light samples: at 4 (two a half) large-light's direct estimate was 2.6
 // times below its true error, at 8 within 2%.
 constexpr unsigned kPilotLights = 8;
+// The photon counts the plan's scales are relative to, for either map: the render's
+// default before the scene planned it (photon_budget.h). The target plans its own.
+constexpr unsigned kBasePhotons = 1000000;
 // The fewest a planned render takes. Below it the direct term has an error its halves do
 // not show: on tir-slab at 16 and 25 samples its true relMSE was 5.6 and 3.4 times the
 // estimate, at 32 1.15 times, at 64 0.6 times (a bias of the shadowed share's ratio at
@@ -74,11 +77,10 @@ double stage_seconds(const RenderResult& r, std::string_view prefix) {
 // photons, 2.1e-3 with 1M). The gather resolution is halved up to half the defaults' D.
 void tie_budgets(RenderOptions& o) {
   const RenderOptions d;
-  const double f =
-      std::clamp(std::max(o.directions / (4.0 * d.directions),
-                          o.photons.caustic_photons / double(d.photons.caustic_photons)),
-                 1.0 / 16.0, 4.0);
-  o.photons.global_photons = clamp_round(d.photons.global_photons * f, 1, 1u << 28);
+  const double f = std::clamp(std::max(o.directions / (4.0 * d.directions),
+                                       o.photons.caustic_photons / double(kBasePhotons)),
+                              1.0 / 16.0, 4.0);
+  o.photons.global_photons = clamp_round(kBasePhotons * f, 1, 1u << 28);
   o.gather_res = o.directions <= d.directions / 2 ? d.gather_res / 2 : d.gather_res;
 }
 
@@ -87,7 +89,7 @@ RenderOptions pilot_options(const RenderOptions& base) {
   RenderOptions o = base;
   o.light_samples = kPilotLights;
   o.directions = d.directions / 4;  // from 64 the irradiance cache runs, as in what follows
-  o.photons.caustic_photons = d.photons.caustic_photons / 16;
+  o.photons.caustic_photons = kBasePhotons / 16;
   tie_budgets(o);
   o.aa.extra = d.aa.extra;
   return o;
@@ -125,8 +127,7 @@ Measured measure(const RenderResult& r, const RenderOptions& o) {
       1.5, double(kMinDirections) / o.directions, double(kMaxDirections) / o.directions};
   const double c = std::max(o.photons.caustic_photons, 1u);
   m.knobs[kCaustics] = {e.stages_in_total[RG_TERM_CAUSTIC], photons * caustic_share, 1.0,
-                        std::min(1.0, d.photons.caustic_photons / 16.0 / c),
-                        std::max(1.0, d.photons.caustic_photons / c)};
+                        std::min(1.0, kBasePhotons / 16.0 / c), std::max(1.0, kBasePhotons / c)};
   // The pixel samples' noise falls with the samples of an anti-aliased pixel, n; the
   // extra samples cost their primary rays and their share of every per-point stage.
   const double n = o.spp + o.aa.extra;
@@ -171,8 +172,7 @@ RenderOptions scaled_options(const RenderOptions& o, const std::vector<double>& 
   n.light_samples = clamp_round(o.light_samples * s[kLights], kMinLights, kMaxLights);
   n.directions = clamp_round(o.directions * s[kDirections], kMinDirections, kMaxDirections);
   n.photons.caustic_photons =
-      clamp_round(o.photons.caustic_photons * s[kCaustics], d.photons.caustic_photons / 16,
-                  d.photons.caustic_photons);
+      clamp_round(o.photons.caustic_photons * s[kCaustics], kBasePhotons / 16, kBasePhotons);
   tie_budgets(n);
   const double extra = (o.spp + o.aa.extra) * s[kPixels] - o.spp;
   n.aa.extra = clamp_round(extra, kMinExtra, kMaxExtra);

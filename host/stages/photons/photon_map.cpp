@@ -179,6 +179,9 @@ std::vector<RgSphere> specular_bounding_spheres(const Scene& scene) {
 PhotonMaps trace_photon_maps(const ClContext& cl, const ClScene& cs, const Scene& scene,
                              const PhotonStageSettings& s, unsigned seed) {
   if (s.global_photons == 0) throw Error("--photons must be at least 1");
+  if (s.global_photons == kPhotonsFromScene || s.caustic_photons == kPhotonsFromScene)
+    throw Error(
+        "trace_photon_maps: photon counts left to the scene (plan them first: photon_budget.h)");
   PhotonMaps maps;
   for (const RgLight& l : cs.arrays.lights) {
     const RgMaterial& m = scene.materials[cs.arrays.tri_material[l.triangle]];

@@ -44,7 +44,8 @@ struct PhotonMaps {
 // Bounding spheres of the scene's mirror/glass objects (one per OBJ object).
 std::vector<RgSphere> specular_bounding_spheres(const Scene& scene);
 
-// Uses the settings' photon counts and depth; `seed` picks the photons' random streams.
+// Uses the settings' photon counts (none left to the scene) and depth; `seed` picks the photons'
+// random streams.
 PhotonMaps trace_photon_maps(const ClContext& cl, const ClScene& cs, const Scene& scene,
                              const PhotonStageSettings& settings, unsigned seed);
 

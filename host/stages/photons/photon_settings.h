@@ -7,13 +7,16 @@
 
 namespace rg {
 
+// A photon count the scene decides (photon_budget.h).
+inline constexpr unsigned kPhotonsFromScene = 0xffffffffu;
+
 struct PhotonStageSettings {
-  unsigned global_photons = 1000000;
-  unsigned caustic_photons = 1000000;  // 0: no caustic map; ignored without mirror/glass
-  unsigned max_depth = 64;             // bounces per photon path, specular ones included
-  unsigned trace_batch = 1u << 20;     // photons a trace launch (the maps do not depend on it)
-  unsigned k_global = 100;             // neighbours per irradiance sample on the model
-  unsigned irradiance_count = 0;       // > k_global: fixed-radius estimate over this many
+  unsigned global_photons = kPhotonsFromScene;
+  unsigned caustic_photons = kPhotonsFromScene;  // 0: no caustic map; ignored without mirror/glass
+  unsigned max_depth = 64;                       // bounces per photon path, specular ones included
+  unsigned trace_batch = 1u << 20;  // photons a trace launch (the maps do not depend on it)
+  unsigned k_global = 100;          // neighbours per irradiance sample on the model
+  unsigned irradiance_count = 0;    // > k_global: fixed-radius estimate over this many
   // Neighbours per caustic estimate: the most the heap holds (RG_KNN_MAX). The caustic
   // term's error was the k-NN estimate's noise, not its blur: at 64, tir-slab's caustic
   // relMSE stayed at 0.0046 with 4x the photons and fell to 0.0022 at 128; every scene

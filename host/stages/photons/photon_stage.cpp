@@ -11,7 +11,11 @@ namespace rg {
 PhotonStage trace_photons(const ClContext& cl, const ClScene& cs, const Scene& scene,
                           const PhotonStageSettings& s, unsigned seed) {
   PhotonStage st;
-  st.maps = trace_photon_maps(cl, cs, scene, s, seed);
+  st.budget = plan_photon_budget(cl, cs, scene, s, seed);
+  PhotonStageSettings counted = s;
+  counted.global_photons = st.budget.global_photons;
+  counted.caustic_photons = st.budget.caustic_photons;
+  st.maps = trace_photon_maps(cl, cs, scene, counted, seed);
   const float diag = glm::length(scene.bounds_max() - scene.bounds_min());
   st.global_density.k = s.k_global;
   st.global_density.max_radius = s.max_radius_global > 0 ? s.max_radius_global : 0.05f * diag;

@@ -12,6 +12,7 @@
 #include "host/opencl/cl_scene.h"
 #include "host/scene/scene.h"
 #include "host/stages/photons/irradiance_lattice.h"
+#include "host/stages/photons/photon_budget.h"
 #include "host/stages/photons/photon_density.h"
 #include "host/stages/photons/photon_map.h"
 #include "host/stages/photons/photon_settings.h"
@@ -23,9 +24,11 @@ struct PhotonStage {
   DensityGeometry geometry;
   DensitySettings global_density, caustic_density;
   IrradianceLattice lattice;  // empty until precompute_lattice()
+  PhotonBudget budget;        // the counts traced, planned where the settings leave them
 };
 
-// The first half: both photon maps, the density settings (radii from the scene's size
+// The first half: both photon maps, with the counts the settings leave to the scene
+// planned first (photon_budget.h), the density settings (radii from the scene's size
 // where the settings leave them 0) and the geometry the estimates consult.
 PhotonStage trace_photons(const ClContext& cl, const ClScene& cs, const Scene& scene,
                           const PhotonStageSettings& settings, unsigned seed);
