@@ -86,7 +86,7 @@ TEST(PhotonBudget, PlannedCountsMeetTheirRadiiOnTheCornellScenes) {
       const float rv = median_knn_radius(m.caustic_via_diffuse, ps.k_caustic, 4096);
       std::printf("%s: caustic %u, radius %.4g; the global pass's caustic photons %.4g\n", name,
                   b.caustic_photons, rc / diag, rv / diag);
-      EXPECT_LT(rc, 1.05f * resolved) << name;
+      EXPECT_LT(rc, 1.05f * resolved) << name;  // here its floor sets the aimed count
       EXPECT_LT(rv, 1.05f * uncapped) << name;
       // cornell-caustics' global count is set by its caustic photons: met, not overshot.
       EXPECT_GT(rv, 0.9f * uncapped) << name;
@@ -132,7 +132,7 @@ TEST(PhotonBudget, GivenCountsAreKept) {
   ps.caustic_photons = kPhotonsFromScene;
   b = plan_photon_budget(cl, cs, s, ps, 1);
   EXPECT_EQ(b.global_photons, 12345u);
-  EXPECT_GE(b.caustic_photons, kMinPhotons);
+  EXPECT_GE(b.caustic_photons, kMinCausticPhotons);
   EXPECT_FALSE(b.summary.empty());
   ps.global_photons = kPhotonsFromScene;
   ps.caustic_photons = 0;  // no caustic map: none of the global pass's caustic photons either

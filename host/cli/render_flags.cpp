@@ -72,7 +72,7 @@ const std::vector<Flag<PhotonStageSettings>>& photon_flags() {
                 std::optional{kPhotonsFromScene}),
       number<S>("--caustic-photons",
                 "Photons aimed at mirror/glass objects (0: no caustic map; default: from the "
-                "scene, 250k to 8M, as for --photons)",
+                "scene, 500k to 8M, as for --photons)",
                 RG_FIELD(S, caustic_photons), CLI::Range(0u, 1u << 28),
                 std::optional{kPhotonsFromScene}),
       number<S>("--k", "Neighbours for the irradiance on the model", RG_FIELD(S, k_global),

@@ -82,9 +82,9 @@ double photons_for(float r, unsigned pilot, float target) {
   return pilot * f * f;
 }
 
-unsigned clamp_count(double n) {
+unsigned clamp_count(double n, unsigned floor) {
   return static_cast<unsigned>(
-      std::clamp(std::ceil(n), static_cast<double>(kMinPhotons), static_cast<double>(kMaxPhotons)));
+      std::clamp(std::ceil(n), static_cast<double>(floor), static_cast<double>(kMaxPhotons)));
 }
 
 std::string thousands(unsigned n) {
@@ -144,11 +144,12 @@ PhotonBudget plan_photon_budget(const ClContext& cl, const ClScene& cs, const Sc
   const double share = all > 0.0 ? power(m.caustic_via_diffuse) / all : 0.0;
   const double weight = std::min(1.0, (share / kViaShare) * (share / kViaShare));
   const double need_via = weight * photons_for(rv, pilot.global_photons, kUncappedShare * cap);
-  if (plan_global) b.global_photons = clamp_count(std::max(need_global, need_via));
+  if (plan_global) b.global_photons = clamp_count(std::max(need_global, need_via), kMinPhotons);
   if (plan_caustic)
     b.caustic_photons =
         m.has_caustic_map
-            ? clamp_count(photons_for(rc, pilot.caustic_photons, kResolvedRadius * diag))
+            ? clamp_count(photons_for(rc, pilot.caustic_photons, kResolvedRadius * diag),
+                          kMinCausticPhotons)
             : 0;
   b.summary = "photon budget from a pilot of " + thousands(pilot.global_photons) +
               ": k-NN radius " + percent(b.global_radius) + " of the diagonal (global), " +

@@ -17,9 +17,13 @@
 //    relMSE as the square of its share. Unscaled, subpixel-light's caustic photons (0.9%
 //    of its light) asked for 7.2M global photons, 13 s against 3.2 s, for no gain.
 //
-// The counts are those of the pass that meets every need, no fewer than kMinPhotons
-// (below it the stage's fixed costs dominate, and a compact caustic, which the median
-// does not see, loses its photons) and no more than kMaxPhotons. The radii do not
+// The counts are those of the pass that meets every need, no more than kMaxPhotons and
+// no fewer than a floor: kMinPhotons global (below it the stage's fixed costs dominate)
+// and kMinCausticPhotons aimed. The aimed map's light is focused, and where it is focused
+// more finely than the median ball shows, a k-NN ball spills it off its surface: at 250k
+// aimed photons nested-glass' caustic term lost 1.4% of its light (its image mean 0.986 of
+// the reference's; 0.998 at 500k, 0.996 at 1M), camera-in-glass' caustic relMSE was 3.0e-4
+// against 2.6e-4 at 500k. The radii do not
 // depend on the image's size: a density estimate's bias and noise at a point are the
 // same however finely the image samples it.
 #pragma once
@@ -38,6 +42,7 @@ namespace rg {
 
 inline constexpr unsigned kPilotPhotons = 1u << 16;
 inline constexpr unsigned kMinPhotons = 250000;
+inline constexpr unsigned kMinCausticPhotons = 500000;
 inline constexpr unsigned kMaxPhotons = 8u << 20;
 inline constexpr float kResolvedRadius = 0.01f;  // of the scene's diagonal
 inline constexpr float kUncappedShare = 0.9f;    // of the caustic search's cap
