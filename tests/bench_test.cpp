@@ -21,6 +21,7 @@
 #include "bench/harness/scaling.h"
 #include "bench/harness/svg_plot.h"
 #include "bench/harness/sweep.h"
+#include "host/base/error.h"
 #include "host/base/trace.h"
 #include "host/scene/scene_generator.h"
 #include "tests/test_scenes.h"
@@ -225,6 +226,29 @@ TEST(Bench, SweepErrorsMatchCompare) {
   std::vector<int> want(mine.size(), 0);
   for (std::size_t i : rg::pareto_front(mine)) want[i] = 1;
   EXPECT_EQ(flagged, want);
+}
+
+// The convergence ladder: the defaults, then every budget twice the step before's; a
+// base whose photon counts are left to the scene is refused (the sweep plans them first).
+TEST(Bench, LadderDoublesEveryBudgetTogether) {
+  rg::RenderOptions base;
+  EXPECT_THROW(rg::sweep_grid("ladder", base), rg::Error);
+  base.photons.global_photons = 300000;
+  base.photons.caustic_photons = 500000;
+  const std::vector<rg::SweepConfig> g = rg::sweep_grid("ladder", base);
+  ASSERT_EQ(g.size(), 4u);
+  EXPECT_EQ(g[0].label, "defaults");
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    const rg::RenderOptions& o = g[i].options;
+    const unsigned f = 1u << i;
+    EXPECT_EQ(o.photons.global_photons, base.photons.global_photons * f) << g[i].label;
+    EXPECT_EQ(o.photons.caustic_photons, base.photons.caustic_photons * f) << g[i].label;
+    EXPECT_EQ(o.light_samples, base.light_samples * f) << g[i].label;
+    EXPECT_EQ(o.directions, base.directions * f) << g[i].label;
+    EXPECT_EQ(o.gather_res, base.gather_res * f) << g[i].label;
+    EXPECT_EQ(o.aa.extra, base.aa.extra * f) << g[i].label;
+    EXPECT_EQ(o.spp, base.spp) << g[i].label;
+  }
 }
 
 // The sweep as tasks (--list-tasks, each --task, --collect) gives the in-process

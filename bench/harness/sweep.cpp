@@ -84,7 +84,23 @@ std::vector<SweepConfig> sweep_grid(const std::string& grid, const RenderOptions
     }
     return g;
   }
-  if (grid != "full") throw Error("--grid must be full or quick, not '" + grid + "'");
+  if (grid == "ladder") {
+    // Convergence (issue 15): every budget doubled together from the defaults, each step
+    // about twice the cost: the biased estimator's error must keep falling.
+    for (int level = 0; level <= 3; ++level) {
+      const double f = std::ldexp(1.0, level);
+      RenderOptions o = base;
+      o.photons.global_photons = scaled(base.photons.global_photons, f);
+      o.photons.caustic_photons = scaled(base.photons.caustic_photons, f);
+      o.light_samples = scaled(base.light_samples, f);
+      o.directions = scaled(base.directions, f);
+      o.gather_res = scaled(base.gather_res, f);
+      o.aa.extra = scaled(base.aa.extra, f);
+      g.push_back({level == 0 ? "defaults" : "all x" + std::to_string(1 << level), o});
+    }
+    return g;
+  }
+  if (grid != "full") throw Error("--grid must be full, ladder or quick, not '" + grid + "'");
   // Everything at once: photons, S and D by 2 per step (about twice the time), from a
   // sixteenth, so that the cheapest point sits above the table's levels on the Cornell
   // scenes (at an eighth, cornell-caustics was already at 2.0e-3).

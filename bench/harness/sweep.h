@@ -24,7 +24,9 @@ struct SweepConfig {
 };
 
 // "full": a ladder where every knob scales together (each step about twice the cost)
-// and one knob at a time around the defaults; "quick": three cheap settings (tests).
+// and one knob at a time around the defaults; "ladder": the defaults and three steps of
+// every budget (photons, S, D, R, AA samples) doubled together; "quick": three cheap
+// settings (tests).
 // The steps scale the base's photon counts, so `base` must give them (planned_base).
 std::vector<SweepConfig> sweep_grid(const std::string& grid, const RenderOptions& base);
 

@@ -177,9 +177,11 @@ Command add_bench_command(CLI::App& app, const Common& common) {
   cmd->add_flag("--sweep", a->sweep,
                 "Speed against error: a grid of settings and the path tracer, scored against "
                 "the scene's stored reference");
-  cmd->add_option("--grid", a->sweep_settings.grid, "Sweep grid: full or quick")
+  cmd->add_option("--grid", a->sweep_settings.grid,
+                  "Sweep grid: full, ladder (every budget doubled together from the defaults, "
+                  "three steps: convergence) or quick")
       ->default_val(a->sweep_settings.grid)
-      ->check(CLI::IsMember({"full", "quick"}));
+      ->check(CLI::IsMember({"full", "ladder", "quick"}));
   cmd->add_option("--pt-max-spp", a->sweep_settings.pt_max_spp,
                   "The sweep's path tracer: its last snapshot, in spp")
       ->default_val(a->sweep_settings.pt_max_spp)
