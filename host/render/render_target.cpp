@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "host/base/error.h"
+#include "host/opencl/cl_scene.h"
 #include "host/render/budget_plan.h"
 
 namespace rg {
@@ -19,9 +20,11 @@ enum Knob { kLights, kDirections, kCaustics, kPixels, kNumKnobs };
 // The pilot's light samples: at 4 (two a half) large-light's direct estimate was 2.6
 // times below its true error, at 8 within 2%.
 constexpr unsigned kPilotLights = 8;
-// The photon counts the plan's scales are relative to, for either map: the render's
-// default before the scene planned it (photon_budget.h). The target plans its own.
-constexpr unsigned kBasePhotons = 1000000;
+// The photon counts the plan's scales are relative to: the scene's, as a render without
+// a target plans them (photon_budget.h), once per target.
+struct PhotonBase {
+  double global = 0.0, caustic = 0.0;  // caustic 0: no caustic map
+};
 // The fewest a planned render takes. Below it the direct term has an error its halves do
 // not show: on tir-slab at 16 and 25 samples its true relMSE was 5.6 and 3.4 times the
 // estimate, at 32 1.15 times, at 64 0.6 times (a bias of the shadowed share's ratio at
@@ -75,22 +78,22 @@ double stage_seconds(const RenderResult& r, std::string_view prefix) {
 // also makes the caustic paths that leave a diffuse surface first (photon_map.h), which
 // carried most of tir-slab's caustic noise (its caustic relMSE 3.1e-3 with 132k global
 // photons, 2.1e-3 with 1M). The gather resolution is halved up to half the defaults' D.
-void tie_budgets(RenderOptions& o) {
+void tie_budgets(RenderOptions& o, const PhotonBase& p) {
   const RenderOptions d;
-  const double f = std::clamp(std::max(o.directions / (4.0 * d.directions),
-                                       o.photons.caustic_photons / double(kBasePhotons)),
-                              1.0 / 16.0, 4.0);
-  o.photons.global_photons = clamp_round(kBasePhotons * f, 1, 1u << 28);
+  const double caustic = p.caustic > 0.0 ? o.photons.caustic_photons / p.caustic : 0.0;
+  const double f =
+      std::clamp(std::max(o.directions / (4.0 * d.directions), caustic), 1.0 / 16.0, 4.0);
+  o.photons.global_photons = clamp_round(p.global * f, 1, 1u << 28);
   o.gather_res = o.directions <= d.directions / 2 ? d.gather_res / 2 : d.gather_res;
 }
 
-RenderOptions pilot_options(const RenderOptions& base) {
+RenderOptions pilot_options(const RenderOptions& base, const PhotonBase& p) {
   const RenderOptions d;
   RenderOptions o = base;
   o.light_samples = kPilotLights;
   o.directions = d.directions / 4;  // from 64 the irradiance cache runs, as in what follows
-  o.photons.caustic_photons = kBasePhotons / 16;
-  tie_budgets(o);
+  o.photons.caustic_photons = clamp_round(p.caustic / 16, 0, 1u << 28);
+  tie_budgets(o, p);
   o.aa.extra = d.aa.extra;
   return o;
 }
@@ -101,7 +104,7 @@ struct Measured {
 };
 
 // What each budget of the render `r` (run with `o`) bought and cost.
-Measured measure(const RenderResult& r, const RenderOptions& o) {
+Measured measure(const RenderResult& r, const RenderOptions& o, const PhotonBase& p) {
   const RenderOptions d;
   const ErrorEstimate& e = r.error_estimate;
   const double photons = stage_seconds(r, "photon maps");
@@ -127,7 +130,9 @@ Measured measure(const RenderResult& r, const RenderOptions& o) {
       1.5, double(kMinDirections) / o.directions, double(kMaxDirections) / o.directions};
   const double c = std::max(o.photons.caustic_photons, 1u);
   m.knobs[kCaustics] = {e.stages_in_total[RG_TERM_CAUSTIC], photons * caustic_share, 1.0,
-                        std::min(1.0, kBasePhotons / 16.0 / c), std::max(1.0, kBasePhotons / c)};
+                        std::min(1.0, p.caustic / 16.0 / c), std::max(1.0, p.caustic / c)};
+  // Without a caustic map the knob buys nothing and stays where it is.
+  if (p.caustic <= 0.0) m.knobs[kCaustics].min_scale = m.knobs[kCaustics].max_scale = 1.0;
   // The pixel samples' noise falls with the samples of an anti-aliased pixel, n; the
   // extra samples cost their primary rays and their share of every per-point stage.
   const double n = o.spp + o.aa.extra;
@@ -166,14 +171,16 @@ void fit_exponents(Measured& now, const RenderOptions& o_now, const Measured& be
   }
 }
 
-RenderOptions scaled_options(const RenderOptions& o, const std::vector<double>& s) {
+RenderOptions scaled_options(const RenderOptions& o, const std::vector<double>& s,
+                             const PhotonBase& p) {
   const RenderOptions d;
   RenderOptions n = o;
   n.light_samples = clamp_round(o.light_samples * s[kLights], kMinLights, kMaxLights);
   n.directions = clamp_round(o.directions * s[kDirections], kMinDirections, kMaxDirections);
   n.photons.caustic_photons =
-      clamp_round(o.photons.caustic_photons * s[kCaustics], kBasePhotons / 16, kBasePhotons);
-  tie_budgets(n);
+      clamp_round(o.photons.caustic_photons * s[kCaustics],
+                  clamp_round(p.caustic / 16, 0, 1u << 28), clamp_round(p.caustic, 0, 1u << 28));
+  tie_budgets(n, p);
   const double extra = (o.spp + o.aa.extra) * s[kPixels] - o.spp;
   n.aa.extra = clamp_round(extra, kMinExtra, kMaxExtra);
   return n;
@@ -223,12 +230,19 @@ TargetRender render_to_target(vk::Context& vk, const ClContext& cl, const Scene&
                           plan ? plan->error : 0.0, plan ? plan->seconds : 0.0});
     say(verbose, plan ? "planned" : "pilot", out.rounds.back());
   };
-  run(pilot_options(base), nullptr);
+  PhotonBase photons;
+  {
+    const ClScene cs(cl, scene);
+    const PhotonStageSettings planned = with_photon_budget(cl, cs, scene, base.photons, base.seed);
+    photons.global = planned.global_photons;
+    photons.caustic = planned.caustic_photons;
+  }
+  run(pilot_options(base, photons), nullptr);
 
   Measured last;
   for (int round = 1; round < kMaxRounds; ++round) {
     if (target.error > 0.0 && close_enough(out.result, target)) break;
-    Measured m = measure(out.result, out.options);
+    Measured m = measure(out.result, out.options, photons);
     if (round > 1) fit_exponents(m, out.options, last, out.rounds[out.rounds.size() - 2].options);
     last = m;
     if (verbose) {
@@ -265,7 +279,7 @@ TargetRender render_to_target(vk::Context& vk, const ClContext& cl, const Scene&
         break;
       }
     }
-    run(scaled_options(out.options, plan.scales), &plan);
+    run(scaled_options(out.options, plan.scales, photons), &plan);
     if (target.seconds > 0.0) {
       out.note = "one render planned to fit the time the pilot left";
       break;

@@ -1,24 +1,24 @@
 // `render --target-error E` and `--time-limit T`: the render chooses its own budgets.
 //
-// A pilot render at a sixteenth of 1M photons, 8 light samples and a quarter of the
-// directions (64, where the irradiance cache runs) measures what each budget buys:
-// its share of the estimated relMSE (render_error.h) and its stages' seconds.
-// budget_plan.h then scales the budgets, and the render runs again. For a target error,
-// a render whose estimate is still above 1.15 E is planned again from its own figures
-// (the exponents now measured between the last two rounds), at most three times; for a
-// time limit, there is one render after the pilot, planned to fit what the pilot left.
-// The result is the last round's render alone: the rounds differ in bias (photons, gather
-// resolution) that the estimate does not see, so averaging the pilot in would hide it.
+// A pilot render at a sixteenth of the scene's photons (as a render without a target
+// plans them, photon_budget.h), 8 light samples and a quarter of the directions (64,
+// where the irradiance cache runs) measures what each budget buys: its share of the
+// estimated relMSE (render_error.h) and its stages' seconds. budget_plan.h then scales
+// the budgets, and the render runs again. For a target error, a render whose estimate is
+// still above 1.15 E is planned again from its own figures (the exponents now measured
+// between the last two rounds), at most three times; for a time limit, there is one
+// render after the pilot, planned to fit what the pilot left. The result is the last
+// round's render alone: the rounds differ in bias (photons, gather resolution) that the
+// estimate does not see, so averaging the pilot in would hide it.
 //
 // The budgets, as the plan moves them (each measured as its own knob):
 //  - light samples (32 at least): the direct term's noise;
 //  - directions, with the global photons and the gather resolution tied to them as in the
-//    sweep's cheapest steps (photons in proportion, a sixteenth to four times 1M; R
-//    halved up to half the defaults' D): the indirect term's noise;
-//  - caustic photons, up to 1M, the global photons following them too: the caustic
-//    term's noise (past that, the k-NN estimate's noise is set by its k, not by the
-//    photons: render_error.h); 1M is the render's fixed default from before its counts
-//    came from the scene (photon_budget.h): a target plans its own;
+//    sweep's cheapest steps (photons in proportion, a sixteenth to four times the
+//    scene's; R halved up to half the defaults' D): the indirect term's noise;
+//  - caustic photons, up to the scene's, the global photons following them too: the
+//    caustic term's noise (past that, the k-NN estimate's noise is set by its k, not by
+//    the photons: render_error.h);
 //  - anti-aliasing samples: the pixel samples' noise.
 // The emitted term's chain samples and everything the estimate does not see (blur, bias)
 // are the floor: a target below what the budgets reach is reported as not met.
