@@ -26,6 +26,7 @@ struct PhotonArgs {
 void print_stage(const PhotonStage& st) {
   const PhotonPassStats& g = st.maps.global_stats;
   const PhotonPassStats& k = st.maps.caustic_stats;
+  if (!st.budget.summary.empty()) std::printf("%s\n", st.budget.summary.c_str());
   std::printf(
       "global map:  %u photons emitted, %zu stored; trace %.3f s (%.2f M photons/s), "
       "sort %.3f s, kd-tree %.3f s\n",

@@ -151,7 +151,7 @@ PhotonBudget plan_photon_budget(const ClContext& cl, const ClScene& cs, const Sc
             ? clamp_count(photons_for(rc, pilot.caustic_photons, kResolvedRadius * diag),
                           kMinCausticPhotons)
             : 0;
-  b.summary = "photon budget from a pilot of " + thousands(pilot.global_photons) +
+  b.summary = "photon budget from a pilot of " + std::to_string(pilot.global_photons) +
               ": k-NN radius " + percent(b.global_radius) + " of the diagonal (global), " +
               percent(b.caustic_radius) + " (caustic), " + percent(b.via_radius) +
               " (global pass's caustic photons, " + percent(static_cast<float>(share)) +
