@@ -1,4 +1,4 @@
-// The k-NN radius statistic the photon budget is planned from.
+// The photon budget: the k-NN radius statistic, and the counts planned from a pilot.
 #include "host/stages/photons/photon_budget.h"
 
 #include <algorithm>
@@ -87,9 +87,11 @@ unsigned clamp_count(double n, unsigned floor) {
       std::clamp(std::ceil(n), static_cast<double>(floor), static_cast<double>(kMaxPhotons)));
 }
 
+// A count as the log shows it, and where the most binds, that it does.
 std::string thousands(unsigned n) {
-  return n >= 1000000 ? std::to_string(n / 100000 / 10.0).substr(0, 4) + "M"
-                      : std::to_string((n + 500) / 1000) + "k";
+  const std::string s = n >= 1000000 ? std::to_string(n / 100000 / 10.0).substr(0, 4) + "M"
+                                     : std::to_string((n + 500) / 1000) + "k";
+  return n >= kMaxPhotons ? s + " (the most)" : s;
 }
 
 std::string percent(float r) {
