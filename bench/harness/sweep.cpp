@@ -71,14 +71,19 @@ std::vector<SweepConfig> sweep_grid(const std::string& grid, const RenderOptions
   auto scaled = [](unsigned v, double f) {
     return static_cast<unsigned>(std::max(1.0, std::round(v * f)));
   };
+  // The base with its photons, S and D all scaled by f.
+  auto all = [&](double f) {
+    RenderOptions o = base;
+    o.photons.global_photons = scaled(base.photons.global_photons, f);
+    o.photons.caustic_photons = scaled(base.photons.caustic_photons, f);
+    o.light_samples = scaled(base.light_samples, f);
+    o.directions = scaled(base.directions, f);
+    return o;
+  };
   if (grid == "quick") {
     for (int d : {16, 8}) {
       const double f = 1.0 / d;
-      RenderOptions o = base;
-      o.photons.global_photons = scaled(base.photons.global_photons, f);
-      o.photons.caustic_photons = scaled(base.photons.caustic_photons, f);
-      o.light_samples = scaled(base.light_samples, f);
-      o.directions = scaled(base.directions, f);
+      RenderOptions o = all(f);
       o.gather_res = 64;
       g.push_back({"quick 1/" + std::to_string(d), o});
     }
@@ -89,11 +94,7 @@ std::vector<SweepConfig> sweep_grid(const std::string& grid, const RenderOptions
     // about twice the cost: the biased estimator's error must keep falling.
     for (int level = 0; level <= 3; ++level) {
       const double f = std::ldexp(1.0, level);
-      RenderOptions o = base;
-      o.photons.global_photons = scaled(base.photons.global_photons, f);
-      o.photons.caustic_photons = scaled(base.photons.caustic_photons, f);
-      o.light_samples = scaled(base.light_samples, f);
-      o.directions = scaled(base.directions, f);
+      RenderOptions o = all(f);
       o.gather_res = scaled(base.gather_res, f);
       o.aa.extra = scaled(base.aa.extra, f);
       g.push_back({level == 0 ? "defaults" : "all x" + std::to_string(1 << level), o});
@@ -106,11 +107,7 @@ std::vector<SweepConfig> sweep_grid(const std::string& grid, const RenderOptions
   // scenes (at an eighth, cornell-caustics was already at 2.0e-3).
   for (int level = -4; level <= 1; ++level) {
     const double f = std::ldexp(1.0, level);
-    RenderOptions o = base;
-    o.photons.global_photons = scaled(base.photons.global_photons, f);
-    o.photons.caustic_photons = scaled(base.photons.caustic_photons, f);
-    o.light_samples = scaled(base.light_samples, f);
-    o.directions = scaled(base.directions, f);
+    RenderOptions o = all(f);
     if (level <= -2) o.gather_res = std::max(64u, base.gather_res / 2);
     const std::string step = level < 0 ? "/" + std::to_string(1 << -level) : " x2";
     g.push_back({level == 0 ? "defaults" : "all" + step, o});
@@ -121,10 +118,7 @@ std::vector<SweepConfig> sweep_grid(const std::string& grid, const RenderOptions
   // 1.4e-3, 4x D take it to 3.9e-4, for 1.5 s more).
   for (int level = -4; level <= -2; ++level) {
     const double f = std::ldexp(1.0, level);
-    RenderOptions o = base;
-    o.photons.global_photons = scaled(base.photons.global_photons, f);
-    o.photons.caustic_photons = scaled(base.photons.caustic_photons, f);
-    o.light_samples = scaled(base.light_samples, f);
+    RenderOptions o = all(f);
     o.directions = scaled(base.directions, 4.0 * f);
     o.gather_res = std::max(64u, base.gather_res / 2);
     g.push_back({"all/" + std::to_string(1 << -level) + " D x4", o});
