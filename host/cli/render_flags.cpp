@@ -67,7 +67,7 @@ const std::vector<Flag<PhotonStageSettings>>& photon_flags() {
       number<S>("--photons",
                 "Global photons emitted (default: from the scene, 250k to 8M, planned from a "
                 "pilot pass so that the map's k-NN radius is at most 1% of the scene's diagonal "
-                "and its caustic photons' mostly below their search cap)",
+                "and the pass's own caustic photons mostly stay within their search cap)",
                 RG_FIELD(S, global_photons), CLI::Range(1u, 1u << 28),
                 std::optional{kPhotonsFromScene}),
       number<S>("--caustic-photons",

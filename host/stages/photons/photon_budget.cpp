@@ -129,10 +129,9 @@ PhotonBudget plan_photon_budget(const ClContext& cl, const ClScene& cs, const Sc
   const float rg = median_knn_radius(m.global, s.k_global, kSamples);
   const float rc = median_knn_radius(m.caustic, s.k_caustic, kSamples);
   const float rv = median_knn_radius(m.caustic_via_diffuse, s.k_caustic, kSamples);
+  // Over the diagonal; 0 for a map the pilot did not trace or that holds fewer than its
+  // k (too little light to plan for), which the log shows as "-".
   auto relative = [&](float r) { return std::isfinite(r) && diag > 0 ? r / diag : 0.0f; };
-  b.global_radius = relative(rg);
-  b.caustic_radius = relative(rc);
-  b.via_radius = relative(rv);
 
   const double need_global = photons_for(rg, pilot.global_photons, kResolvedRadius * diag);
   // The global pass's caustic photons' share of its light: below kViaShare, their need
@@ -154,8 +153,8 @@ PhotonBudget plan_photon_budget(const ClContext& cl, const ClScene& cs, const Sc
                           kMinCausticPhotons)
             : 0;
   b.summary = "photon budget from a pilot of " + std::to_string(pilot.global_photons) +
-              ": k-NN radius " + percent(b.global_radius) + " of the diagonal (global), " +
-              percent(b.caustic_radius) + " (caustic), " + percent(b.via_radius) +
+              ": k-NN radius " + percent(relative(rg)) + " of the diagonal (global), " +
+              percent(relative(rc)) + " (caustic), " + percent(relative(rv)) +
               " (global pass's caustic photons, " + percent(static_cast<float>(share)) +
               " of its light) -> " + thousands(b.global_photons) + " global, " +
               (m.has_caustic_map ? thousands(b.caustic_photons) + " caustic" : "no caustic map");

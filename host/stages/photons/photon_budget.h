@@ -23,9 +23,8 @@
 // more finely than the median ball shows, a k-NN ball spills it off its surface: at 250k
 // aimed photons nested-glass' caustic term lost 1.4% of its light (its image mean 0.986 of
 // the reference's; 0.998 at 500k, 0.996 at 1M), camera-in-glass' caustic relMSE was 3.0e-4
-// against 2.6e-4 at 500k. The radii do not
-// depend on the image's size: a density estimate's bias and noise at a point are the
-// same however finely the image samples it.
+// against 2.6e-4 at 500k. The radii do not depend on the image's size: a density
+// estimate's bias and noise at a point are the same however finely the image samples it.
 #pragma once
 
 #include <cstddef>
@@ -59,10 +58,9 @@ float median_knn_radius(const std::vector<RgPhoton>& tree, unsigned k, std::size
 
 struct PhotonBudget {
   unsigned global_photons = 0, caustic_photons = 0;
-  // The pilot's median radii over the scene's diagonal (0 for a map it did not trace or
-  // that holds fewer than its k: too little light to plan for).
-  float global_radius = 0.0f, caustic_radius = 0.0f, via_radius = 0.0f;
-  std::string summary;  // one line for the log
+  // One line for the log: the pilot's median radii over the scene's diagonal and what
+  // they asked for; empty where no pilot ran.
+  std::string summary;
 };
 
 // The photon counts `settings` leaves to the scene (kPhotonsFromScene), from a pilot
