@@ -152,8 +152,9 @@ ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene
   ClMem jit = cl.upload(pixel_jitter(gs.emission_samples, seed ^ 0x5eedu));
   ClMem em = cl.buffer(pixels.size() * 8 * sizeof(float), CL_MEM_WRITE_ONLY);
   const rg_u32 spp = gs.emission_samples;
+  const rg_u32 aimed = gs.aim_emission ? static_cast<rg_u32>(cs.arrays.lights.size()) : 0u;
   set_args(k, cs.tris, cs.nodes, cs.prim_index, cs.scene_to_bvh, cs.tri_material, cs.materials,
-           cam_buf, prm, px, jit, spp, static_cast<rg_u32>(seed), em);
+           cam_buf, prm, px, jit, spp, static_cast<rg_u32>(seed), cs.lights, aimed, em);
   out.device_seconds = cl.run(k, pixels.size());
   std::vector<float> e(8 * pixels.size());
   cl.read(em, e.data(), e.size() * sizeof(float));

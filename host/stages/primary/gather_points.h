@@ -20,6 +20,10 @@ struct GatherSettings {
   // glass, or after two or more reflections), in every pixel where a camera sample
   // sees a mirror or glass first.
   unsigned emission_samples = 64;
+  // Half of those aimed, where a light's image through a chain is under a quarter of
+  // the pixel, at that image (cl/gather_points.cl); off, all are uniform over the pixel:
+  // an estimate of the same mean, noisier for small lights (tests compare both).
+  bool aim_emission = true;
 };
 
 struct GatherSet {

@@ -1,0 +1,123 @@
+// The emitted term along specular chains (chain_emission in gather_points.h): a light
+// seen only through a glass slab, from a size far below a pixel to several pixels.
+//
+// The expected image is known in closed form against the same light seen directly,
+// whose image the emitters' images give exactly (emitter_images.h): a slab of
+// thickness d and index n between the eye and a light on its axis at distance L moves
+// the light's apparent place d (1 - 1/n) nearer (paraxial optics), so its image's area
+// grows by (L / (L - d (1 - 1/n)))^2, and passes T = (1 - F)^2 (1 + F^2) of its radiance
+// at normal incidence (F = ((n - 1) / (n + 1))^2: straight through, and once round inside,
+// the last round trip above the chains' weight cut of 1e-3).
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+
+#include "host/base/image.h"
+#include "host/base/metrics.h"
+#include "host/render/render.h"
+#include "host/scene/scene.h"
+#include "tests/test_scenes.h"
+
+namespace rg {
+namespace {
+
+constexpr double kEye = 1.0;    // eye to light, along the axis
+constexpr double kSlab = 0.01;  // the slab's thickness
+constexpr double kIor = 1.5;
+
+// A square light of side `size` at the origin facing -z, the camera at z = -1 looking
+// at it (16 cm across at the light), and with `slab` a 6 cm x 6 cm glass slab 1 cm
+// thick from z = -0.3. An unlit wall behind the light gives the photons a surface.
+Scene slab_scene(double size, bool slab, int res) {
+  std::ostringstream o;
+  o << "mtllib s.mtl\n";
+  int nv = 0;
+  auto quad = [&](const char* mtl, double x0, double y0, double x1, double y1, double z,
+                  bool face_minus_z) {
+    o << "usemtl " << mtl << "\n";
+    o << "v " << x0 << " " << y0 << " " << z << "\nv " << x1 << " " << y0 << " " << z << "\n";
+    o << "v " << x1 << " " << y1 << " " << z << "\nv " << x0 << " " << y1 << " " << z << "\n";
+    // Counter-clockwise seen from -z: 1 4 3 2; from +z: 1 2 3 4.
+    if (face_minus_z)
+      o << "f " << nv + 1 << " " << nv + 4 << " " << nv + 3 << " " << nv + 2 << "\n";
+    else
+      o << "f " << nv + 1 << " " << nv + 2 << " " << nv + 3 << " " << nv + 4 << "\n";
+    nv += 4;
+  };
+  quad("light", -size / 2, -size / 2, size / 2, size / 2, 0.0, true);
+  quad("wall", -1, -1, 1, 1, 0.01, true);
+  if (slab) {
+    const double h = 0.03, z0 = -0.3, z1 = z0 + kSlab;
+    quad("glass", -h, -h, h, h, z0, true);   // front, facing the eye
+    quad("glass", -h, -h, h, h, z1, false);  // back, facing the light
+    o << "usemtl glass\n";                   // the four sides, facing out
+    const double c[4][2] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+    for (int i = 0; i < 4; ++i) {
+      const double* a = c[i];
+      const double* b = c[(i + 1) % 4];
+      o << "v " << a[0] << " " << a[1] << " " << z0 << "\nv " << b[0] << " " << b[1] << " " << z0
+        << "\nv " << b[0] << " " << b[1] << " " << z1 << "\nv " << a[0] << " " << a[1] << " " << z1
+        << "\n";
+      o << "f " << nv + 1 << " " << nv + 2 << " " << nv + 3 << " " << nv + 4 << "\n";
+      nv += 4;
+    }
+  }
+  test::MemoryFiles m;
+  m.files["s/s.obj"] = o.str();
+  m.files["s/s.mtl"] =
+      "newmtl light\nKd 0 0 0\nKe 10 10 10\nnewmtl wall\nKd 0.5 0.5 0.5\n"
+      "newmtl glass\nillum 7\nNi 1.5\nTf 1 1 1\n";
+  const double fov = 2.0 * std::atan(0.08 / kEye) * 180.0 / 3.14159265358979;
+  m.files["s/scene.json"] = R"({"obj": "s.obj", "camera": {"eye": [0, 0, -1], "look_at": [0, 0, 0],
+      "up": [0, 1, 0], "fov_y": )" +
+                            std::to_string(fov) + R"(}, "resolution": [)" + std::to_string(res) +
+                            ", " + std::to_string(res) + "]}";
+  return load_scene_from(m, "s/scene.json");
+}
+
+// Only the emitted term is read: the other stages run at a fraction of their cost.
+double emitted_mean(const Scene& s, bool aim) {
+  RenderOptions o;
+  o.photons.global_photons = o.photons.caustic_photons = 1000;
+  o.light_samples = 1;
+  o.directions = 4;
+  o.gather.aim_emission = aim;
+  const RenderResult r = test::render_checked(s, o);
+  const Image& e = r.terms[RG_TERM_EMITTED];
+  return flux_stats(e, e).mean[0];
+}
+
+double expected_ratio() {
+  const double f = std::pow((kIor - 1.0) / (kIor + 1.0), 2.0);
+  const double t = (1.0 - f) * (1.0 - f) * (1.0 + f * f);
+  const double shift = kSlab * (1.0 - 1.0 / kIor);
+  return t * std::pow(kEye / (kEye - shift), 2.0);
+}
+
+// From a light of 1/1000 of a pixel's area to one of 4 pixels, at 16^2 and 64^2 (pixels
+// of 1 cm and 2.5 mm at the light): through the slab, the emitted term's image mean is
+// the closed form's ratio to the light seen directly within 0.5%. Without aiming, the
+// 64 uniform samples a pixel meet the smallest light in about 0.06 samples (printed, not
+// held: a miss is what the aiming is for).
+TEST(ChainEmission, LightsBelowAPixelThroughGlassKeepTheirFlux) {
+  const double want = expected_ratio();
+  for (int res : {16, 64})
+    for (double size : {0.000316, 0.002, 0.02}) {
+      const double direct = emitted_mean(slab_scene(size, false, res), true);
+      ASSERT_GT(direct, 0.0);
+      const double aimed = emitted_mean(slab_scene(size, true, res), true) / direct;
+      const double uniform = emitted_mean(slab_scene(size, true, res), false) / direct;
+      std::printf(
+          "%dx%d, light %.4g m: through glass / direct %.5f aimed, %.5f uniform, "
+          "%.5f expected\n",
+          res, res, size, aimed, uniform, want);
+      EXPECT_NEAR(aimed / want, 1.0, 0.005) << res << " " << size;
+    }
+}
+
+}  // namespace
+}  // namespace rg
