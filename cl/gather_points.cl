@@ -176,7 +176,7 @@ __kernel void gather_write(GATHER_KERNEL_ARGS, __global const uint* offsets,
  * (The balance heuristic leaves a region's estimate at the mercy of the few uniform
  * samples that fall in it: 1 in 32 moves it by 3%.) A pixel without regions takes its
  * uniform samples only, as before aiming. */
-#define RG_AIM_REGIONS 8
+#define RG_AIM_REGIONS 8 /* emitters' regions; the faces' pieces (RgChainPieces) join them */
 #define RG_AIM_VERTS 8 /* a triangle clipped to the pixel's square has at most 7 */
 #define RG_AIM_MAX_AREA 0.25f /* of the pixel: the largest region aimed at */
 #define RG_AIM_STACK 16
@@ -433,10 +433,11 @@ inline float3 chain_sample(const GatherScene* s, __constant const RgCamera* cam,
 }
 
 /* One work-item per listed pixel: the emission its specular chains meet beyond what the
- * emitters' images count, from `spp` sub-pixel chains. Without regions (above) they
- * are the host's jitter, shifted per pixel, and the estimate is their mean; with them,
- * half the pixel's samples are those and the rest sample the regions, each sample
- * weighted by the power heuristic. No gather point is written, so a chain costs its
+ * emitters' images count, from `spp` sub-pixel chains. Without regions (above: the
+ * emitters' and, in pieces[id], those of the mirror and glass faces where they cover
+ * little of the pixel) they are the host's jitter, shifted per pixel, and the estimate
+ * is their mean; with them, half the pixel's samples are those and the rest sample the
+ * regions, each sample weighted by the power heuristic. No gather point is written, so a chain costs its
  * rays only. out[2 id]: the estimate; out[2 id + 1]: its noise, half the difference of
  * the estimates from the samples of even and of odd index within each component (each
  * a run of one Kronecker sequence, with the same counts; host/render/render_error.h),
@@ -445,8 +446,9 @@ __kernel void chain_emission(__global const RgTriangle* tris, __global const RgB
                              __global const int* prim_index, __global const int* scene_to_bvh,
                              __global const int* tri_material, __global const RgMaterial* materials,
                              __constant const RgCamera* cam, __constant const RgGatherParams* prm,
-                             __global const uint* pixels, __global const float* jitter,
-                             const uint spp, const uint seed, __global const RgLight* lights,
+                             __global const uint* pixels, __global const RgChainPieces* pieces,
+                             __global const float* jitter, const uint spp, const uint seed,
+                             __global const RgLight* lights,
                              const uint num_lights, __global float4* out) {
   const uint id = get_global_id(0);
   if (id >= prm->num_samples) return;
@@ -454,14 +456,41 @@ __kernel void chain_emission(__global const RgTriangle* tris, __global const RgB
   const uint pixel = pixels[id];
   Rng rng = rng_make(seed, pixel, 0x65u);
   const float sx = rng_float(&rng), sy = rng_float(&rng);
-  AimRegion reg[RG_AIM_REGIONS];
+  /* The faces' pieces, as regions to sample, and their centres as seeds beside the
+   * pixel's quarters. */
+  AimRegion piece[RG_CHAIN_PIECES];
+  int npiece = 0;
+  for (int k = 0; k < RG_CHAIN_PIECES; ++k) {
+    const int n = pieces[id].n[k];
+    if (n < 3) continue;
+    AimRegion* r = &piece[npiece];
+    r->f.n = n;
+    for (int j = 0; j < n; ++j) r->f.v[j] = (float2)(pieces[id].x[k][j], pieces[id].y[k][j]);
+    r->area = poly_area(&r->f);
+    if (r->area < 0.0f) { /* counter-clockwise, as polygon_contains wants */
+      for (int j = 0; j < n / 2; ++j) {
+        const float2 t = r->f.v[j];
+        r->f.v[j] = r->f.v[n - 1 - j];
+        r->f.v[n - 1 - j] = t;
+      }
+      r->area = -r->area;
+    }
+    if (!(r->area > 1e-12f)) continue;
+    r->emitter = -1;
+    r->power = 0.0f;
+    r->path = 0u;
+    ++npiece;
+  }
+  AimRegion reg[RG_AIM_REGIONS + RG_CHAIN_PIECES];
   int nreg = 0;
   const uint nl = min(num_lights, (uint)RG_AIM_MAX_LIGHTS);
   if (nl > 0 && spp >= 8 && spp % 2 == 0) {
-    for (int k = 0; k < 4; ++k)
-      nreg = aim_chains(&s, cam, prm, lights, nl, (int)pixel,
-                        (float2)(0.25f + 0.5f * (float)(k & 1), 0.25f + 0.5f * (float)(k >> 1)),
-                        reg, nreg);
+    for (int k = 0; k < 4 + npiece; ++k) {
+      const float2 x0 =
+          k < 4 ? (float2)(0.25f + 0.5f * (float)(k & 1), 0.25f + 0.5f * (float)(k >> 1))
+                : polygon_point(&piece[k - 4].f, piece[k - 4].area, (float2)(0.5f, 0.5f));
+      nreg = aim_chains(&s, cam, prm, lights, nl, (int)pixel, x0, reg, nreg);
+    }
   }
   /* Each region again from a seed at its own centre c, so that its chain is linearised
    * where it is sampled. The new region must contain c: a linearisation is exact at its
@@ -489,6 +518,8 @@ __kernel void chain_emission(__global const RgTriangle* tris, __global const RgB
   for (int r = 0; r < nreg; ++r)
     if (reg[r].power > 0.0f && reg[r].power >= 0.05f * strongest) reg[kept++] = reg[r];
   nreg = kept;
+  if (spp >= 8 && spp % 2 == 0)
+    for (int k = 0; k < npiece; ++k) reg[nreg++] = piece[k];
   /* Counts per component: the whole pixel, then each region; all even, so that the
    * even and odd halves hold the same mixture. */
   const uint n_pixel = nreg ? (spp / 2u) & ~1u : spp;

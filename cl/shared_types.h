@@ -174,7 +174,21 @@ typedef struct RgEmitterSample {
   rg_u32 pad0, pad1;
 } RgEmitterSample;
 
+/* The mirror and glass faces a pixel's camera rays can meet first, for the chain
+ * emission to sample (host/stages/primary/gather_points.h): up to RG_CHAIN_PIECES
+ * convex pieces of the faces' images within the pixel, in the pixel's own [0,1]^2 (x
+ * right, y down), n[i] corners each (0: no piece). Listed only where the faces cover
+ * under a quarter of the pixel, which its uniform samples would often miss. */
+#define RG_CHAIN_PIECES 4
+#define RG_PIECE_CORNERS 8
+typedef struct RgChainPieces {
+  float x[RG_CHAIN_PIECES][RG_PIECE_CORNERS];
+  float y[RG_CHAIN_PIECES][RG_PIECE_CORNERS];
+  rg_i32 n[RG_CHAIN_PIECES];
+} RgChainPieces;
+
 #ifndef __OPENCL_C_VERSION__
+static_assert(sizeof(RgChainPieces) == 272);
 static_assert(sizeof(RgPrimaryHit) == 16);
 static_assert(sizeof(RgCameraSample) == 16);
 static_assert(sizeof(RgGatherParams) == 32);

@@ -1,5 +1,6 @@
 // The emitted term along specular chains (chain_emission in gather_points.h): a light
-// seen only through a glass slab, from a size far below a pixel to several pixels.
+// seen only through a glass slab, from a size far below a pixel to several pixels; and a
+// glass strip narrower than a pixel in front of a large light, met by no camera sample.
 //
 // The expected image is known in closed form against the same light seen directly,
 // whose image the emitters' images give exactly (emitter_images.h): a slab of
@@ -18,8 +19,11 @@
 
 #include "host/base/image.h"
 #include "host/base/metrics.h"
+#include "host/opencl/cl_context.h"
+#include "host/opencl/cl_scene.h"
 #include "host/render/render.h"
 #include "host/scene/scene.h"
+#include "host/stages/primary/gather_points.h"
 #include "tests/test_scenes.h"
 
 namespace rg {
@@ -29,10 +33,15 @@ constexpr double kEye = 1.0;    // eye to light, along the axis
 constexpr double kSlab = 0.01;  // the slab's thickness
 constexpr double kIor = 1.5;
 
+struct Slab {
+  double half_width = 0.03, half_height = 0.03, thickness = kSlab;
+};
+
 // A square light of side `size` at the origin facing -z, the camera at z = -1 looking
-// at it (16 cm across at the light), and with `slab` a 6 cm x 6 cm glass slab 1 cm
-// thick from z = -0.3. An unlit wall behind the light gives the photons a surface.
-Scene slab_scene(double size, bool slab, int res) {
+// at it (16 cm across at the light), and with `slab` a glass slab (by default 6 cm x
+// 6 cm, 1 cm thick) from z = -0.3. An unlit wall behind the light gives the photons a
+// surface.
+Scene slab_scene(double size, bool slab, int res, const Slab& g = {}) {
   std::ostringstream o;
   o << "mtllib s.mtl\n";
   int nv = 0;
@@ -51,11 +60,11 @@ Scene slab_scene(double size, bool slab, int res) {
   quad("light", -size / 2, -size / 2, size / 2, size / 2, 0.0, true);
   quad("wall", -1, -1, 1, 1, 0.01, true);
   if (slab) {
-    const double h = 0.03, z0 = -0.3, z1 = z0 + kSlab;
-    quad("glass", -h, -h, h, h, z0, true);   // front, facing the eye
-    quad("glass", -h, -h, h, h, z1, false);  // back, facing the light
-    o << "usemtl glass\n";                   // the four sides, facing out
-    const double c[4][2] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+    const double hx = g.half_width, hy = g.half_height, z0 = -0.3, z1 = z0 + g.thickness;
+    quad("glass", -hx, -hy, hx, hy, z0, true);   // front, facing the eye
+    quad("glass", -hx, -hy, hx, hy, z1, false);  // back, facing the light
+    o << "usemtl glass\n";                       // the four sides, facing out
+    const double c[4][2] = {{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}};
     for (int i = 0; i < 4; ++i) {
       const double* a = c[i];
       const double* b = c[(i + 1) % 4];
@@ -91,11 +100,15 @@ double emitted_mean(const Scene& s, bool aim) {
   return flux_stats(e, e).mean[0];
 }
 
-double expected_ratio() {
+// The slab's transmittance at normal incidence, as the chains sum it.
+double slab_transmittance() {
   const double f = std::pow((kIor - 1.0) / (kIor + 1.0), 2.0);
-  const double t = (1.0 - f) * (1.0 - f) * (1.0 + f * f);
+  return (1.0 - f) * (1.0 - f) * (1.0 + f * f);
+}
+
+double expected_ratio() {
   const double shift = kSlab * (1.0 - 1.0 / kIor);
-  return t * std::pow(kEye / (kEye - shift), 2.0);
+  return slab_transmittance() * std::pow(kEye / (kEye - shift), 2.0);
 }
 
 // From a light of 1/1000 of a pixel's area to one of 4 pixels, at 16^2 and 64^2 (pixels
@@ -116,6 +129,40 @@ TEST(ChainEmission, LightsBelowAPixelThroughGlassKeepTheirFlux) {
           "%.5f expected\n",
           res, res, size, aimed, uniform, want);
       EXPECT_NEAR(aimed / want, 1.0, 0.005) << res << " " << size;
+    }
+}
+
+// A glass strip 1 mm thick and 6 cm tall, from 1/100 of a pixel wide to 2 pixels, in
+// front of a light 20 cm across: every camera ray through its front face leaves by its
+// back face to the light, so the chains' emission summed over the image is Le T times
+// the front face's image area (0.7 m from the eye). No camera sample is given, so no
+// pixel has a sampled neighbour that sees glass: the pixels come from the faces' exact
+// images, and those the strip covers little of sample its pieces. Within 1%; uniform
+// samples alone (printed) meet the narrowest strip in about 0.6 samples a pixel.
+TEST(ChainEmission, GlassNarrowerThanAPixelWithNoSampledNeighbourShowsTheLight) {
+  ClContext cl;
+  for (int res : {16, 64})
+    for (double w : {0.00007, 0.0007, 0.014}) {
+      Slab g;
+      g.half_width = w / 2;
+      g.thickness = 0.001;
+      const Scene s = slab_scene(0.2, true, res, g);
+      const ClScene cs(cl, s);
+      const double px_per_m = res / (2.0 * 0.7 * 0.08);  // at the front face
+      const double want = 10.0 * slab_transmittance() * (w * px_per_m) * (0.06 * px_per_m);
+      double got[2];
+      for (int aim = 0; aim < 2; ++aim) {
+        GatherSettings gs;
+        gs.aim_emission = aim;
+        const ChainEmission e = chain_emission(cl, cs, s, {}, {}, res, res, gs, 1);
+        ASSERT_GT(e.pixels, 0u);
+        double sum = 0.0;
+        for (std::size_t i = 0; i < e.emitted.rgb.size(); i += 3) sum += e.emitted.rgb[i];
+        got[aim] = sum / want;
+      }
+      std::printf("%dx%d, strip %.3g px wide: chain emission / expected %.5f aimed, %.5f uniform\n",
+                  res, res, w * px_per_m, got[1], got[0]);
+      EXPECT_NEAR(got[1], 1.0, 0.01) << res << " " << w;
     }
 }
 

@@ -99,13 +99,14 @@ const HardCase kCases[] = {
     // mean +0.1..+0.6%, no leak. Direct estimate 2.6 times its true relMSE (the pixel
     // samples': 2e-5 with AA off).
     {"t-junction", {{kTotal, 0.0007}}, {}, false, 3.3, true},
-    // 0.0028, above the goal: the room lit through a glass pane. Caustic 0.0037 (the
-    // k-NN estimate's noise at k 128, which the estimate sees: 0.0040) and emitted 0.0011
-    // (the light seen through the pane's 1 cm front face, from the chains' samples: 0.0040
-    // while no chain ran in the pixels next to the glass the samples saw, gather_points.h;
-    // estimated at 0.00039, so the terms are not judged). The direct light that passes the
-    // pane's edges is 3.5..7% low (the mean bound: 1.5x that).
-    {"glass-pane", {{kTotal, 0.0042}}, {{RG_TERM_DIRECT, 0.105}}, false, 2.0, false},
+    // 0.0026, above the goal: the room lit through a glass pane. Caustic 0.0037 (the
+    // k-NN estimate's noise at k 128, which the estimate sees: 0.0040) and emitted
+    // 0.00047 (the light seen through the pane's 1 cm front face, narrower than a pixel:
+    // 0.0040 while no chain ran beside the glass the samples saw, 0.0011 while the
+    // chains there were uniform over the pixel, gather_points.h; the terms are not
+    // judged). The direct light that passes the pane's edges is 3.5..7% low (the mean
+    // bound: 1.5x that).
+    {"glass-pane", {{kTotal, 0.004}}, {{RG_TERM_DIRECT, 0.105}}, false, 2.0, false},
     // 0.00016: a 128 x 16 image at 110 degrees across. Total estimate 3.4 and direct 6.8
     // times the true relMSE (the pixel samples': 3e-8 with AA off).
     {"wide-strip", {{kTotal, 0.00025}}, {}, false, 8.5, true},

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cl/shared_types.h"
+#include "host/stages/primary/image_plane.h"
 
 namespace rg {
 namespace {
@@ -19,96 +20,9 @@ namespace {
 using glm::dvec2;
 using glm::dvec3;
 
-dvec3 to_dvec3(const float* v) {
-  return {v[0], v[1], v[2]};
-}
-
-std::vector<dvec3> corners(const RgTriangle& t) {
-  return {to_dvec3(t.v0), to_dvec3(t.v1), to_dvec3(t.v2)};
-}
-
 dvec3 front_normal(const RgTriangle& t) {
   const dvec3 v0 = to_dvec3(t.v0);
   return glm::normalize(glm::cross(to_dvec3(t.v1) - v0, to_dvec3(t.v2) - v0));
-}
-
-// A convex polygon clipped to the half-space where the affine `side` is >= 0.
-template <class P, class Side>
-std::vector<P> clip(const std::vector<P>& poly, Side side) {
-  std::vector<P> out;
-  const std::size_t n = poly.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const P& a = poly[i];
-    const P& b = poly[(i + 1) % n];
-    const double sa = side(a), sb = side(b);
-    if (sa >= 0.0) out.push_back(a);
-    if ((sa >= 0.0) != (sb >= 0.0)) out.push_back(a + (b - a) * (sa / (sa - sb)));
-  }
-  return out;
-}
-
-double signed_area(const std::vector<dvec2>& p) {
-  double a = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const dvec2& u = p[i];
-    const dvec2& v = p[(i + 1) % p.size()];
-    a += u.x * v.y - v.x * u.y;
-  }
-  return 0.5 * a;
-}
-
-double cross2(dvec2 a, dvec2 b) {
-  return a.x * b.y - a.y * b.x;
-}
-
-// The pinhole camera of RgCamera (the kernels' rays), as a projection onto the image
-// plane in pixels from the top-left corner.
-struct ImagePlane {
-  dvec3 eye, forward, right, up;
-  double right2, up2, near, width, height;
-
-  ImagePlane(const RgCamera& c, double near_distance)
-      : eye(to_dvec3(c.eye)),
-        forward(to_dvec3(c.forward)),
-        right(to_dvec3(c.right)),
-        up(to_dvec3(c.up)),
-        right2(glm::dot(right, right)),
-        up2(glm::dot(up, up)),
-        near(near_distance),
-        width(c.width),
-        height(c.height) {}
-
-  dvec2 project(dvec3 p) const {
-    const dvec3 d = p - eye;
-    const double z = glm::dot(d, forward);
-    const double a = glm::dot(d, right) / (z * right2), b = glm::dot(d, up) / (z * up2);
-    return {(a + 1.0) * 0.5 * width, (1.0 - b) * 0.5 * height};
-  }
-
-  // What a convex polygon in space covers of the image (empty if nothing).
-  std::vector<dvec2> image_of(const std::vector<dvec3>& poly) const {
-    const std::vector<dvec3> front =
-        clip(poly, [&](const dvec3& p) { return glm::dot(p - eye, forward) - near; });
-    if (front.size() < 3) return {};
-    std::vector<dvec2> q;
-    for (const dvec3& p : front) q.push_back(project(p));
-    q = clip(q, [](const dvec2& p) { return p.x; });
-    q = clip(q, [&](const dvec2& p) { return width - p.x; });
-    q = clip(q, [](const dvec2& p) { return p.y; });
-    q = clip(q, [&](const dvec2& p) { return height - p.y; });
-    if (q.size() < 3) return {};
-    return q;
-  }
-};
-
-// `subject` clipped to the convex polygon `window`.
-std::vector<dvec2> intersect(std::vector<dvec2> subject, const std::vector<dvec2>& window) {
-  const double s = signed_area(window) >= 0.0 ? 1.0 : -1.0;
-  for (std::size_t i = 0; i < window.size() && subject.size() >= 3; ++i) {
-    const dvec2 a = window[i], b = window[(i + 1) % window.size()];
-    subject = clip(subject, [&](const dvec2& p) { return s * cross2(b - a, p - a); });
-  }
-  return subject.size() >= 3 ? subject : std::vector<dvec2>{};
 }
 
 std::uint64_t mix(std::uint64_t x) {  // splitmix64's finaliser
@@ -141,26 +55,10 @@ class Batches {
   // evenly over the piece's area.
   void add(const std::vector<dvec2>& image, int emitter, int reflector) {
     ++stats_.images;
-    const int w = emitted_.width, h = emitted_.height;
-    double y0 = image[0].y, y1 = y0;
-    for (const dvec2& p : image) y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
-    const int j0 = std::max(0, static_cast<int>(std::floor(y0)));
-    const int j1 = std::min(h - 1, static_cast<int>(std::floor(y1)));
-    for (int j = j0; j <= j1; ++j) {
-      std::vector<dvec2> row = clip(image, [j](const dvec2& p) { return p.y - j; });
-      row = clip(row, [j](const dvec2& p) { return j + 1.0 - p.y; });
-      if (row.size() < 3) continue;
-      double x0 = row[0].x, x1 = x0;
-      for (const dvec2& p : row) x0 = std::min(x0, p.x), x1 = std::max(x1, p.x);
-      const int i0 = std::max(0, static_cast<int>(std::floor(x0)));
-      const int i1 = std::min(w - 1, static_cast<int>(std::floor(x1)));
-      for (int i = i0; i <= i1; ++i) {
-        std::vector<dvec2> piece = clip(row, [i](const dvec2& p) { return p.x - i; });
-        piece = clip(piece, [i](const dvec2& p) { return i + 1.0 - p.x; });
-        if (piece.size() < 3) continue;
-        sample_piece(piece, emitter, reflector, static_cast<rg_u32>(j * w + i));
-      }
-    }
+    for_each_pixel_piece(image, emitted_.width, emitted_.height,
+                         [&](const std::vector<dvec2>& piece, rg_u32 pixel) {
+                           sample_piece(piece, emitter, reflector, pixel);
+                         });
   }
 
   void flush() {
@@ -190,7 +88,7 @@ class Batches {
     const std::size_t fans = std::min<std::size_t>(piece.size() - 2, cum.size());
     double area = 0.0;
     for (std::size_t k = 0; k < fans; ++k) {
-      area += 0.5 * std::abs(cross2(piece[k + 1] - piece[0], piece[k + 2] - piece[0]));
+      area += std::abs(signed_area({piece[0], piece[k + 1], piece[k + 2]}));
       cum[k] = area;
     }
     if (!(area > 0.0)) return;

@@ -1,11 +1,13 @@
 // The two gather-point launches, and the emission along specular chains.
 #include "host/stages/primary/gather_points.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
 
 #include "host/base/error.h"
+#include "host/stages/primary/image_plane.h"
 
 namespace rg {
 
@@ -108,6 +110,57 @@ GatherSet make_gather_points(const ClContext& cl, const ClScene& cs, const Scene
   return out;
 }
 
+namespace {
+
+// The pieces of every mirror and glass face's image (image_plane.h), per pixel: the
+// pixels the chain emission runs in, and in those the faces cover little of, the
+// largest RG_CHAIN_PIECES pieces for it to sample.
+struct SpecularCover {
+  std::vector<double> area;  // per pixel: the faces' pieces' summed area (overlaps twice)
+  struct Piece {
+    std::vector<glm::dvec2> corners;  // in the pixel's own [0,1]^2
+    double area;
+  };
+  std::vector<std::vector<Piece>> largest;  // per pixel, at most RG_CHAIN_PIECES
+};
+
+SpecularCover specular_cover(const ClScene& cs, const Scene& scene, int width, int height) {
+  SpecularCover c;
+  const std::size_t npx = static_cast<std::size_t>(width) * height;
+  c.area.assign(npx, 0.0);
+  c.largest.resize(npx);
+  const ImagePlane plane(make_camera(scene.camera, width, height), cs.arrays.ray_epsilon);
+  for (std::size_t t = 0; t < scene.triangles.size(); ++t) {
+    const int type = scene.materials[scene.tri_material[t]].type;
+    if (type != RG_MAT_MIRROR && type != RG_MAT_GLASS) continue;
+    const std::vector<glm::dvec2> img = plane.image_of(corners(scene.triangles[t]));
+    if (img.empty()) continue;
+    for_each_pixel_piece(img, width, height, [&](std::vector<glm::dvec2> piece, rg_u32 pixel) {
+      const glm::dvec2 o(pixel % width, pixel / width);
+      for (glm::dvec2& p : piece) p -= o;
+      const double a = std::abs(signed_area(piece));
+      if (!(a > 0.0)) return;
+      c.area[pixel] += a;
+      std::vector<SpecularCover::Piece>& l = c.largest[pixel];
+      if (piece.size() > RG_PIECE_CORNERS) {  // its bounding box: any region may be sampled
+        glm::dvec2 lo = piece[0], hi = piece[0];
+        for (const glm::dvec2& p : piece) lo = glm::min(lo, p), hi = glm::max(hi, p);
+        piece = {lo, {hi.x, lo.y}, hi, {lo.x, hi.y}};
+      }
+      if (l.size() < RG_CHAIN_PIECES) {
+        l.push_back({std::move(piece), a});
+      } else {
+        auto smallest = std::min_element(
+            l.begin(), l.end(), [](const auto& x, const auto& y) { return x.area < y.area; });
+        if (smallest->area < a) *smallest = {std::move(piece), a};
+      }
+    });
+  }
+  return c;
+}
+
+}  // namespace
+
 ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene& scene,
                              const std::vector<RgPrimaryHit>& texels,
                              const std::vector<RgCameraSample>& samples, int width, int height,
@@ -117,29 +170,36 @@ ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene
   ChainEmission out;
   out.emitted = Image(width, height);
   out.noise = Image(width, height);
-  const std::size_t npx = static_cast<std::size_t>(width) * height;
-  std::vector<std::uint8_t> specular(npx, 0);
+  // The pixels a mirror or glass face's image touches, however little: a face narrower
+  // than a pixel (glass-pane's 1 cm front face, a thin rod) is met by no camera sample
+  // of its own. And those where a sample sees one, should rounding put a sample's face
+  // just outside its exact image.
+  const SpecularCover cover = specular_cover(cs, scene, width, height);
+  std::vector<std::uint8_t> specular(cover.area.size(), 0);
+  for (std::size_t i = 0; i < cover.area.size(); ++i) specular[i] = cover.area[i] > 0.0;
   for (std::size_t i = 0; i < texels.size(); ++i) {
     const rg_u32 t = texels[i].triangle;
     if (t == RG_NO_TRIANGLE) continue;
     if (scene.materials[scene.tri_material[t]].type != RG_MAT_DIFFUSE)
       specular[static_cast<std::size_t>(samples[i].pixel)] = 1;
   }
-  // The pixels within one of a specular sample's (gather_points.h). glass-pane's light
-  // is seen through the pane's 1 cm front face in a row of pixels that no sample saw as
-  // glass: its emitted term lost that row (relMSE 0.0040, 0.00018 estimated).
   std::vector<rg_u32> pixels;
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x) {
-      bool near = false;
-      for (int dy = -1; dy <= 1 && !near; ++dy)
-        for (int dx = -1; dx <= 1 && !near; ++dx) {
-          const int nx = x + dx, ny = y + dy;
-          near = nx >= 0 && ny >= 0 && nx < width && ny < height &&
-                 specular[static_cast<std::size_t>(ny) * width + nx];
+  std::vector<RgChainPieces> pieces;
+  for (std::size_t i = 0; i < specular.size(); ++i) {
+    if (!specular[i]) continue;
+    pixels.push_back(static_cast<rg_u32>(i));
+    RgChainPieces pc{};
+    if (gs.aim_emission && cover.area[i] < 0.25)
+      for (std::size_t k = 0; k < cover.largest[i].size(); ++k) {
+        const std::vector<glm::dvec2>& v = cover.largest[i][k].corners;
+        pc.n[k] = static_cast<rg_i32>(v.size());
+        for (std::size_t j = 0; j < v.size(); ++j) {
+          pc.x[k][j] = static_cast<float>(v[j].x);
+          pc.y[k][j] = static_cast<float>(v[j].y);
         }
-      if (near) pixels.push_back(static_cast<rg_u32>(static_cast<std::size_t>(y) * width + x));
-    }
+      }
+    pieces.push_back(pc);
+  }
   out.pixels = pixels.size();
   if (pixels.empty() || gs.emission_samples == 0 || gs.max_depth == 0) return out;
   const RgCamera cam = make_camera(scene.camera, width, height);
@@ -149,12 +209,13 @@ ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene
   ClMem cam_buf = cl.buffer(sizeof cam, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &cam);
   ClMem prm = cl.buffer(sizeof p, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &p);
   ClMem px = cl.upload(pixels);
+  ClMem pcs = cl.upload(pieces);
   ClMem jit = cl.upload(pixel_jitter(gs.emission_samples, seed ^ 0x5eedu));
   ClMem em = cl.buffer(pixels.size() * 8 * sizeof(float), CL_MEM_WRITE_ONLY);
   const rg_u32 spp = gs.emission_samples;
   const rg_u32 aimed = gs.aim_emission ? static_cast<rg_u32>(cs.arrays.lights.size()) : 0u;
   set_args(k, cs.tris, cs.nodes, cs.prim_index, cs.scene_to_bvh, cs.tri_material, cs.materials,
-           cam_buf, prm, px, jit, spp, static_cast<rg_u32>(seed), cs.lights, aimed, em);
+           cam_buf, prm, px, pcs, jit, spp, static_cast<rg_u32>(seed), cs.lights, aimed, em);
   out.device_seconds = cl.run(k, pixels.size());
   std::vector<float> e(8 * pixels.size());
   cl.read(em, e.data(), e.size() * sizeof(float));

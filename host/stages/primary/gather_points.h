@@ -47,10 +47,11 @@ GatherSet make_gather_points(const ClContext& cl, const ClScene& cs, const Scene
                              const GatherSettings& settings);
 
 // The emitted term along specular chains beyond what the emitters' images count
-// (emitter_images.h): `settings.emission_samples` stratified sub-pixel chains in each
-// pixel where one of `samples` (with its first surface in `texels`) sees a mirror or
-// glass, and in the pixels next to those: a mirror or glass face narrower than a pixel
-// at the edge of one the samples saw (a pane's side) is met by no sample of its own.
+// (emitter_images.h): `settings.emission_samples` sub-pixel chains in each pixel that a
+// mirror or glass face's exact image touches (image_plane.h: a face narrower than a
+// pixel, a pane's side, is met by no camera sample of its own) or where one of
+// `samples` (with its first surface in `texels`) sees one; half of them aimed at small
+// images of lights and at faces that cover little of the pixel (cl/gather_points.cl).
 // Chains are walked as make_gather_points walks them, writing no points.
 ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene& scene,
                              const std::vector<RgPrimaryHit>& texels,
