@@ -252,6 +252,19 @@ inline bool polygon_contains(const Polygon* f, float2 x) {
   return true;
 }
 
+/* The centroid of polygon f (convex, so strictly inside it). */
+inline float2 polygon_centroid(const Polygon* f) {
+  float2 c = (float2)(0.0f);
+  float a = 0.0f;
+  for (int i = 1; i + 1 < f->n; ++i) {
+    const float2 p = f->v[0], q = f->v[i], r = f->v[i + 1];
+    const float ai = (q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x);
+    c += ai * (p + q + r);
+    a += ai;
+  }
+  return a > 0.0f ? c / (3.0f * a) : f->v[0];
+}
+
 /* A point of polygon f (of area `area`), uniform over it, from u in [0,1)^2: u.x
  * picks a triangle of its fan by area and is reused within it, so a well-spread u stays
  * well spread. */
@@ -488,7 +501,7 @@ __kernel void chain_emission(__global const RgTriangle* tris, __global const RgB
     for (int k = 0; k < 4 + npiece; ++k) {
       const float2 x0 =
           k < 4 ? (float2)(0.25f + 0.5f * (float)(k & 1), 0.25f + 0.5f * (float)(k >> 1))
-                : polygon_point(&piece[k - 4].f, piece[k - 4].area, (float2)(0.5f, 0.5f));
+                : polygon_centroid(&piece[k - 4].f);
       nreg = aim_chains(&s, cam, prm, lights, nl, (int)pixel, x0, reg, nreg);
     }
   }
@@ -499,7 +512,7 @@ __kernel void chain_emission(__global const RgTriangle* tris, __global const RgB
    * surface), the region is dropped. */
   for (int r = 0; r < nreg; ++r) {
     AimRegion again[RG_AIM_REGIONS];
-    const float2 c = polygon_point(&reg[r].f, reg[r].area, (float2)(0.5f, 0.5f));
+    const float2 c = polygon_centroid(&reg[r].f);
     const int n = aim_chains(&s, cam, prm, lights, nl, (int)pixel, c, again, 0);
     bool found = false;
     for (int k = 0; k < n && !found; ++k)

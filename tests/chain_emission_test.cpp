@@ -132,6 +132,61 @@ TEST(ChainEmission, LightsBelowAPixelThroughGlassKeepTheirFlux) {
     }
 }
 
+using V3 = std::array<double, 3>;
+
+// A periscope: a mirror at 45 degrees 1 m in front of the eye sends the view 30 cm up
+// to another that sends it on, to a square light of side `size` facing back along it
+// (its twice-mirrored image lies 2 m straight ahead). Neither the light nor the upper
+// mirror is in view directly, and the light's image in the lower mirror alone is out
+// of view too, so all of its light comes through two reflections: chain emission.
+Scene periscope_scene(double size, int res) {
+  std::ostringstream o;
+  o << "mtllib s.mtl\n";
+  int nv = 0;
+  auto quad = [&](const char* mtl, const std::array<V3, 4>& q) {
+    o << "usemtl " << mtl << "\n";
+    for (const V3& v : q) o << "v " << v[0] << " " << v[1] << " " << v[2] << "\n";
+    o << "f " << nv + 1 << " " << nv + 2 << " " << nv + 3 << " " << nv + 4 << "\n";
+    nv += 4;
+  };
+  const double h = 0.03, r = h / std::sqrt(2.0), l = size / 2;
+  // Both mirrors span x and (0, 1, 1); their winding does not matter (both sides reflect).
+  quad("mirror", {{{-h, -r, -r}, {h, -r, -r}, {h, r, r}, {-h, r, r}}});
+  quad("mirror", {{{-h, 0.3 - r, -r}, {h, 0.3 - r, -r}, {h, 0.3 + r, r}, {-h, 0.3 + r, r}}});
+  // Counter-clockwise seen from -z.
+  quad("light", {{{-l, 0.3 - l, 0.7}, {-l, 0.3 + l, 0.7}, {l, 0.3 + l, 0.7}, {l, 0.3 - l, 0.7}}});
+  quad("wall", {{{-1, -1, 1.5}, {-1, 1, 1.5}, {1, 1, 1.5}, {1, -1, 1.5}}});
+  test::MemoryFiles m;
+  m.files["s/s.obj"] = o.str();
+  m.files["s/s.mtl"] =
+      "newmtl light\nKd 0 0 0\nKe 10 10 10\nnewmtl wall\nKd 0.5 0.5 0.5\n"
+      "newmtl mirror\nillum 5\nKs 0.9 0.9 0.9\n";
+  const double fov = 2.0 * std::atan(0.08 / kEye) * 180.0 / 3.14159265358979;
+  m.files["s/scene.json"] = R"({"obj": "s.obj", "camera": {"eye": [0, 0, -1], "look_at": [0, 0, 0],
+      "up": [0, 1, 0], "fov_y": )" +
+                            std::to_string(fov) + R"(}, "resolution": [)" + std::to_string(res) +
+                            ", " + std::to_string(res) + "]}";
+  return load_scene_from(m, "s/scene.json");
+}
+
+// Through the periscope the light's image is its own square seen face-on from 2 m
+// (size / (4 tan(fov / 2)) pixels of an image `res` wide for each side), times the
+// mirrors' 0.9 twice, so the emitted image's mean is 0.81 Le size^2 / (16 tan^2(fov / 2))
+// at any resolution. From 1/1000 of a pixel up, within 0.5%: the differentials through
+// two reflections place the light's image in its pixels.
+TEST(ChainEmission, LightsBelowAPixelAfterTwoReflectionsKeepTheirFlux) {
+  for (int res : {16, 64})
+    for (double size : {0.000632, 0.004, 0.04}) {
+      const double want = 0.81 * 10.0 * size * size / (16.0 * 0.08 * 0.08);
+      const Scene s = periscope_scene(size, res);
+      const double aimed = emitted_mean(s, true) / want;
+      const double uniform = emitted_mean(s, false) / want;
+      std::printf("%dx%d, light %.4g m: emitted / expected %.5f aimed, %.5f uniform\n", res, res,
+                  size, aimed, uniform);
+      EXPECT_NEAR(aimed, 1.0, 0.005) << res << " " << size;
+    }
+}
+
 // A glass strip 1 mm thick and 6 cm tall, from 1/100 of a pixel wide to 2 pixels, in
 // front of a light 20 cm across: every camera ray through its front face leaves by its
 // back face to the light, so the chains' emission summed over the image is Le T times
