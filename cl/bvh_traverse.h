@@ -25,6 +25,12 @@ inline float box_entry(const RayPre* r, __global const RgBvhNode* n, float tmin,
   return t0 <= t1 ? t0 : INFINITY;
 }
 
+/* Ties go to emitters (RgTriangle's v1[3]): an emitter wins over a non-emitter hit
+ * up to this fraction of t nearer, so a light laid on a ceiling, in the ceiling's plane,
+ * is the light wherever both are hit, in every stage that traces (the path tracer, the
+ * chains, the photons), as the emitters' images count it. */
+#define RG_EMITTER_TIE 1e-5f
+
 /* Closest hit in (tmin, tmax): returns t (or -1) and the BVH-order triangle. */
 inline float bvh_closest(Bvh bvh, const RayPre* r, float tmin, float tmax, int* out_tri,
                          float* out_u, float* out_v) {
@@ -33,24 +39,35 @@ inline float bvh_closest(Bvh bvh, const RayPre* r, float tmin, float tmax, int* 
   int node = 0;
   float best = tmax;
   int best_tri = -1;
-  if (box_entry(r, bvh.nodes, tmin, best) == INFINITY) return -1.0f;
+  bool best_emits = false;
+  /* The farthest a hit may still win: an emitter's, just past the best. */
+  float reach = tmax;
+  if (box_entry(r, bvh.nodes, tmin, reach) == INFINITY) return -1.0f;
   for (;;) {
     __global const RgBvhNode* n = bvh.nodes + node;
     if (n->count > 0) {
       for (int i = 0; i < n->count; ++i) {
+        __global const RgTriangle* T = bvh.tris + n->offset + i;
+        const bool emits = T->v1[3] != 0.0f;
+        const float lim = best_tri < 0 || emits == best_emits
+                              ? best
+                              : (emits ? fmin(best * (1.0f + RG_EMITTER_TIE), tmax)
+                                       : best * (1.0f - RG_EMITTER_TIE));
         float u, v;
-        float t = intersect_triangle(r, bvh.tris + n->offset + i, tmin, best, &u, &v);
+        float t = intersect_triangle(r, T, tmin, lim, &u, &v);
         if (t > 0.0f) {
           best = t;
           best_tri = n->offset + i;
+          best_emits = emits;
+          reach = emits ? best : fmin(best * (1.0f + RG_EMITTER_TIE), tmax);
           *out_u = u;
           *out_v = v;
         }
       }
     } else {
       int a = node + 1, b = n->offset;
-      float ta = box_entry(r, bvh.nodes + a, tmin, best);
-      float tb = box_entry(r, bvh.nodes + b, tmin, best);
+      float ta = box_entry(r, bvh.nodes + a, tmin, reach);
+      float tb = box_entry(r, bvh.nodes + b, tmin, reach);
       if (ta > tb) {
         int s = a;
         a = b;
@@ -72,7 +89,7 @@ inline float bvh_closest(Bvh bvh, const RayPre* r, float tmin, float tmax, int* 
         return best_tri >= 0 ? best : -1.0f;
       }
       node = stack[--sp];
-      if (box_entry(r, bvh.nodes + node, tmin, best) != INFINITY) break;
+      if (box_entry(r, bvh.nodes + node, tmin, reach) != INFINITY) break;
     }
   }
 }

@@ -29,6 +29,9 @@ typedef std::int32_t rg_i32;
 
 /* A triangle's three vertices; w holds nothing (kept for 16-byte loads). The front
  * face is the counter-clockwise one: n = (v1 - v0) x (v2 - v0). */
+/* On the devices (host/scene/scene_arrays.h, vk/scene_geometry.h) the w components are
+ * 1 on emitters, which win depth ties (cl/bvh_traverse.h, vk/shaders/gbuffer.vert), and
+ * 0 elsewhere. */
 typedef struct RgTriangle {
   float v0[4];
   float v1[4];

@@ -5,7 +5,9 @@
 // 1 mm wall, to exact black.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <ostream>
@@ -15,6 +17,7 @@
 
 #include "host/base/image.h"
 #include "host/base/metrics.h"
+#include "host/opencl/cl_context.h"
 #include "host/reference/path_tracer.h"
 #include "host/render/render.h"
 #include "host/scene/scene_generator.h"
@@ -57,6 +60,11 @@ struct HardCase {
 // of the estimates that the accuracy work has to remove.
 const HardCase kCases[] = {
     {"flush-light", {{kTotal, 0.0007}}},  // 0.00044 (0.00081): the light in the ceiling's plane
+    // 0.00043: the light laid on the whole ceiling, in its plane. Indirect relMSE 0.0090
+    // and mean +1.9% while the G-buffer gave the ceiling the ties in the light's pixels
+    // (their gather points added its light), +1.0% while the gather's rays did (floor
+    // points saw the ceiling's light there); now 0.00043 and +0.0%.
+    {"coplanar-light", {{kTotal, 0.00065}}},
     {"coplanar-quads",
      {{kTotal, 0.0009}}},  // 0.00061 (0.0025 while the density estimate counted the quads'
                            // area on top of the floor's: indirect -4.3..-6.6%, now +0.3..+0.6%)
@@ -192,6 +200,54 @@ TEST(HardScene, SubPixelLightsEmittedFluxHoldsAtEveryResolution) {
     std::printf("subpixel-light %dx%d: emitted mean / reference %.4f\n", res, res, m[0] / ref[0]);
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(m[c] / ref[c], 1.0, 0.01) << res << " " << c;
   }
+}
+
+// coplanar-light's light lies on the ceiling, in its plane: each pixel wholly inside its
+// image (its emitted term exactly the light's radiance in the render, whose emitters'
+// images give the tie to the emitter) must show exactly that in the stored reference
+// and in a fresh path-traced image too, where the BVH's closest hit gives it the tie.
+// Before, the path tracer met the ceiling in about half of its samples there: 2 of the
+// Cornell box's 340 such pixels showed the light at 256^2.
+std::vector<bool> pixels_at(const Image& img, float le) {
+  std::vector<bool> at;
+  for (std::size_t i = 0; i < img.rgb.size(); i += 3)
+    at.push_back(std::abs(img.rgb[i] - le) <= 1e-4f * le);
+  return at;
+}
+
+TEST(HardScene, LightOnTheCeilingWinsTheTiesEverywhere) {
+  const std::string dir = test::source_path("scenes/hard/coplanar-light");
+  const Scene s = load_scene(dir);
+  const std::vector<std::uint8_t> emits = s.emitter_flags();
+  const auto light = std::find(emits.begin(), emits.end(), 1) - emits.begin();
+  ASSERT_LT(static_cast<std::size_t>(light), emits.size());
+  const float le = s.materials[s.tri_material[static_cast<std::size_t>(light)]].emission[0];
+  RenderOptions o;
+  o.photons.global_photons = o.photons.caustic_photons = 1000;
+  o.light_samples = 1;
+  o.directions = 4;
+  const std::vector<bool> render = pixels_at(test::render_checked(s, o).terms[RG_TERM_EMITTED], le);
+  const std::vector<bool> stored = pixels_at(read_image(dir + "/reference/emitted.exr"), le);
+  ClContext cl;
+  ReferenceOptions ro;
+  ro.spp = 4;
+  ro.progress = false;
+  const std::vector<bool> traced =
+      pixels_at(render_reference(cl, s, ro).terms[RG_TERM_EMITTED], le);
+  std::size_t inside = 0, stored_short = 0, traced_short = 0;
+  for (std::size_t i = 0; i < render.size(); ++i) {
+    if (!render[i]) continue;
+    ++inside;
+    stored_short += !stored[i];
+    traced_short += !traced[i];
+  }
+  std::printf(
+      "coplanar-light: %zu pixels inside the light; %zu of them short in the stored "
+      "reference, %zu in a 4-spp trace\n",
+      inside, stored_short, traced_short);
+  EXPECT_GT(inside, 20u);
+  EXPECT_EQ(stored_short, 0u);
+  EXPECT_EQ(traced_short, 0u);
 }
 
 // A lit room and a sealed dark one share a 1 mm wall; the camera is in the dark one.

@@ -4,12 +4,15 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "host/base/error.h"
 
 namespace rg::vk {
 
-SceneGeometry::SceneGeometry(Context& ctx, const std::vector<RgTriangle>& tris) : tris_(tris) {
+SceneGeometry::SceneGeometry(Context& ctx, const std::vector<RgTriangle>& tris,
+                             const std::vector<std::uint8_t>& emitters)
+    : tris_(tris) {
   if (tris.empty()) throw Error("internal error: a raster pass needs at least one triangle");
   if (tris.size() > UINT32_MAX / 3)
     throw Error(std::to_string(tris.size()) + " triangles are too many for one Vulkan draw");
@@ -23,8 +26,13 @@ SceneGeometry::SceneGeometry(Context& ctx, const std::vector<RgTriangle>& tris) 
         lo_[a] = std::min(lo_[a], static_cast<double>(v[a]));
         hi_[a] = std::max(hi_[a], static_cast<double>(v[a]));
       }
+  if (!emitters.empty() && emitters.size() != tris.size())
+    throw Error("internal error: one emitter flag a triangle");
+  std::vector<RgTriangle> marked(tris);
+  for (std::size_t i = 0; i < emitters.size(); ++i)
+    marked[i].v0[3] = marked[i].v1[3] = marked[i].v2[3] = emitters[i] ? 1.0f : 0.0f;
   buffer_ =
-      upload_to_device(ctx, tris.data(), tris.size() * sizeof(RgTriangle),
+      upload_to_device(ctx, marked.data(), marked.size() * sizeof(RgTriangle),
                        VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                        VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                        VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_SHADER_READ_BIT);

@@ -18,8 +18,11 @@ namespace rg::vk {
 class SceneGeometry {
  public:
   // tris: the scene's triangles in scene order (passes name them by that index). They
-  // are kept by reference for host-side work: they must outlive this object.
-  SceneGeometry(Context& ctx, const std::vector<RgTriangle>& tris);
+  // are kept by reference for host-side work: they must outlive this object. emitters
+  // (per triangle, or empty for none): the triangles that win depth ties, marked in
+  // the uploaded vertices' w (RgTriangle).
+  SceneGeometry(Context& ctx, const std::vector<RgTriangle>& tris,
+                const std::vector<std::uint8_t>& emitters = {});
 
   const Buffer& triangles() const { return buffer_; }
   std::span<const RgTriangle> host_triangles() const { return tris_; }

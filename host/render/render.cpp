@@ -228,7 +228,7 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   clock.end(photons.lattice.seconds);
 
   clock.begin("G-buffer");
-  const vk::SceneGeometry vk_scene(vk, scene.triangles);
+  const vk::SceneGeometry vk_scene(vk, scene.triangles, scene.emitter_flags());
   Primary primary = gbuffer_stage(vk, vk_scene, scene, w, h, o);
   clock.end(primary.device_seconds);
 

@@ -30,12 +30,18 @@ std::vector<float> Scene::diffuse_albedo() const {
   return albedo;
 }
 
+std::vector<std::uint8_t> Scene::emitter_flags() const {
+  std::vector<std::uint8_t> f(tri_material.size());
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const float* e = materials[tri_material[i]].emission;
+    f[i] = e[0] > 0.0f || e[1] > 0.0f || e[2] > 0.0f;
+  }
+  return f;
+}
+
 std::size_t Scene::num_emissive_triangles() const {
-  return static_cast<std::size_t>(
-      std::count_if(tri_material.begin(), tri_material.end(), [&](int m) {
-        const float* e = materials[m].emission;
-        return e[0] > 0.0f || e[1] > 0.0f || e[2] > 0.0f;
-      }));
+  const std::vector<std::uint8_t> f = emitter_flags();
+  return static_cast<std::size_t>(std::count(f.begin(), f.end(), 1));
 }
 
 RgCamera make_camera(const CameraDesc& c, int width, int height) {

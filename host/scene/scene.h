@@ -5,6 +5,7 @@
 // Cornell box.
 #pragma once
 
+#include <cstdint>
 #include <glm/glm.hpp>
 #include <string>
 #include <vector>
@@ -46,6 +47,9 @@ struct Scene {
   glm::vec3 bounds_min() const;
   glm::vec3 bounds_max() const;
   std::size_t num_emissive_triangles() const;
+  // Per triangle, 1 where its material emits: the triangles that win depth ties
+  // (RgTriangle's w components on the devices).
+  std::vector<std::uint8_t> emitter_flags() const;
   // RGB per triangle: the Lambertian albedo of a diffuse triangle, 0 for mirror and
   // glass (what the final gather's hits reflect).
   std::vector<float> diffuse_albedo() const;

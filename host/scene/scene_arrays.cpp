@@ -19,6 +19,9 @@ SceneArrays build_scene_arrays(const Scene& scene) {
   a.scene_to_bvh.resize(a.bvh.prim_index.size());
   for (std::size_t i = 0; i < a.scene_to_bvh.size(); ++i)
     a.scene_to_bvh[a.bvh.prim_index[i]] = static_cast<int>(i);
+  const std::vector<std::uint8_t> emits = a.bvh.reorder(scene.emitter_flags());
+  for (std::size_t i = 0; i < a.tris.size(); ++i)
+    if (emits[i]) a.tris[i].v0[3] = a.tris[i].v1[3] = a.tris[i].v2[3] = 1.0f;
   a.tri_light_pdf.assign(a.tris.size(), 0.0f);
   double total = 0.0;
   for (std::size_t i = 0; i < a.tris.size(); ++i) {

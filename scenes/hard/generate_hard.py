@@ -3,7 +3,7 @@
 
 Each is a 1 m room (or two) with one thing known to break rasterization-based global
 illumination: a 1 mm wall between a lit and an unlit room, a light flush with the
-ceiling, coplanar quads, a 1 mm^2 light, a light as large as the ceiling, a light
+ceiling, a light laid on the ceiling in its plane, coplanar quads, a 1 mm^2 light, a light as large as the ceiling, a light
 edge-on to a wall, a light smaller than a pixel seen directly and in a mirror, a glass slab (total internal reflection), a glass sphere inside a
 glass sphere, two facing mirrors, the camera inside glass, degenerate triangles, a
 wall wound the wrong way, a partition meeting the room at T-junctions, a light behind a
@@ -122,6 +122,13 @@ def main():
         o.polygon(orient(q, (0.5, 0, 0.5)))
     ceiling_light(o, 0.125, y=1.0)
     write("flush-light", o, MTL + light_mtl(LIGHT_POWER_KE), "The light in the ceiling's plane.")
+
+    # The light laid on the whole ceiling quad, in its plane and overlapping it (a common
+    # modelling habit): every stage must give the tie to the light.
+    o = lit_room()
+    ceiling_light(o, 0.125, y=1.0)
+    write("coplanar-light", o, MTL + light_mtl(LIGHT_POWER_KE),
+          "The light laid on the ceiling, in its plane.")
 
     # Two white quads lying exactly on the white floor, overlapping each other.
     o = lit_room()

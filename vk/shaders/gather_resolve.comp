@@ -117,10 +117,16 @@ const uint kFlags = kPlaneOnly | kNear;
 // Whether inside hit (la, ka) beats inside hit (lb, kb). Coplanar surfaces meet the ray
 // at the same lambda to rounding; there a hit truly inside its triangle beats one only
 // within the tolerance, so a ceiling running on past a thin wall (the same plane, a
-// millimetre away) does not lend its light to the other side. Otherwise the nearer.
+// millimetre away) does not lend its light to the other side; then an emitter beats a
+// surface in its plane (a light laid on a ceiling: RgTriangle's w marks emitters), as in
+// the G-buffer and the BVH's closest hits. Otherwise the nearer.
 bool beats(float la, uint ka, float lb, uint kb) {
   bool near_a = (ka & kNear) != 0u, near_b = (kb & kNear) != 0u;
-  if (near_a != near_b && abs(la - lb) <= 1e-5 * max(la, lb)) return near_b;
+  bool tie = abs(la - lb) <= 1e-5 * max(la, lb);
+  if (near_a != near_b && tie) return near_b;
+  bool emits_a = tris[(ka & ~kFlags) - 1u].v0.w != 0.0;
+  bool emits_b = tris[(kb & ~kFlags) - 1u].v0.w != 0.0;
+  if (emits_a != emits_b && tie) return emits_a;
   return la < lb || (la == lb && (ka & ~kFlags) < (kb & ~kFlags));
 }
 

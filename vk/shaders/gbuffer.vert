@@ -24,7 +24,11 @@ void main() {
   float as_ = dot(pc.to_cam[0].xyz, q);
   float bs = dot(pc.to_cam[1].xyz, q);
   float s = dot(pc.to_cam[2].xyz, q);
-  gl_Position = vec4(as_ - pc.params.x * s, -bs - pc.params.y * s, pc.params.z, s);
+  // An emitter's depth as if it were 1e-5 of s nearer (in_pos.w: RgTriangle), so that it
+  // wins the tie with a surface in its plane (a light laid on a ceiling), as the BVH's
+  // closest hits give it (cl/bvh_traverse.h).
+  const float tie = in_pos.w != 0.0 ? 1.00001 : 1.0;
+  gl_Position = vec4(as_ - pc.params.x * s, -bs - pc.params.y * s, pc.params.z * tie, s);
   // Non-indexed draw of the scene's triangle array: vertex i belongs to triangle i / 3.
   int corner = gl_VertexIndex % 3;
   out_triangle = uint(gl_VertexIndex / 3);
