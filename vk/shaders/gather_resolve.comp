@@ -117,16 +117,10 @@ const uint kFlags = kPlaneOnly | kNear;
 // Whether inside hit (la, ka) beats inside hit (lb, kb). Coplanar surfaces meet the ray
 // at the same lambda to rounding; there a hit truly inside its triangle beats one only
 // within the tolerance, so a ceiling running on past a thin wall (the same plane, a
-// millimetre away) does not lend its light to the other side; then an emitter beats a
-// surface in its plane (a light laid on a ceiling: RgTriangle's w marks emitters), as in
-// the G-buffer and the BVH's closest hits. Otherwise the nearer.
+// millimetre away) does not lend its light to the other side. Otherwise the nearer.
 bool beats(float la, uint ka, float lb, uint kb) {
   bool near_a = (ka & kNear) != 0u, near_b = (kb & kNear) != 0u;
-  bool tie = abs(la - lb) <= 1e-5 * max(la, lb);
-  if (near_a != near_b && tie) return near_b;
-  bool emits_a = tris[(ka & ~kFlags) - 1u].v0.w != 0.0;
-  bool emits_b = tris[(kb & ~kFlags) - 1u].v0.w != 0.0;
-  if (emits_a != emits_b && tie) return emits_a;
+  if (near_a != near_b && abs(la - lb) <= 1e-5 * max(la, lb)) return near_b;
   return la < lb || (la == lb && (ka & ~kFlags) < (kb & ~kFlags));
 }
 
@@ -141,7 +135,8 @@ bool beyond_open_edge(uint t, float b1, float b2, bool front) {
 }
 
 void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
-  vec3 v0 = tris[t].v0.xyz;
+  vec4 v0w = tris[t].v0;  // w: 1 on emitters (RgTriangle)
+  vec3 v0 = v0w.xyz;
   vec3 e1 = tris[t].v1.xyz - v0, e2 = tris[t].v2.xyz - v0;
   vec3 n = cross(e1, e2);
   float dn = dot(n, w);
@@ -153,7 +148,11 @@ void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
   float side = dot(n, p - v0), ln = length(n);
   float mag = max(max(abs(p.x), abs(p.y)), abs(p.z));
   if (abs(side) <= (1e-4 * pc.texel + 4e-7 * mag) * ln) return;
-  float lambda = -side / dn;
+  // An emitter is met 2e-6 of lambda nearer than its plane, so that it wins the tie with
+  // a surface in its plane (a light laid on a ceiling: their lambdas differ by rounding,
+  // about 1e-7), as in the G-buffer and the BVH's closest hits; well within beats()'s
+  // 1e-5, so the thin-wall rule there keeps its priority.
+  float lambda = -side / dn * (v0w.w != 0.0 ? 1.0 - 2e-6 : 1.0);
   if (!(lambda > 0.0)) return;
   // Met from behind within the offset: the plane of a neighbour past a convex edge next
   // to x, rising over x (final_gather.cpp's kNormalOffsetTexels).
