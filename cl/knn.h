@@ -164,8 +164,10 @@ inline uint photon_path(__global const RgPhoton* p) {
  * estimate, for counts beyond a private heap. `noise`: the sum's signed sum
  * (noise_halves.h). */
 inline float3 range_sum(__global const RgPhoton* ph, __global const RgKdBounds* bounds, uint num,
-                        float3 q, float3 n, float r2, float slab, const Star* star, int* count,
-                        float3* noise) {
+                        float3 q, float3 n, float r2, float slab, const Star* star, float cone_k,
+                        int* count, float3* noise) {
+  /* cone_k > 0: each photon weighted by Jensen's cone filter, 1 - d / (cone_k r). */
+  const float cone_r = cone_k > 0.0f ? cone_k * sqrt(r2) : 0.0f;
   int lo_s[RG_KD_STACK], hi_s[RG_KD_STACK];
   uint id_s[RG_KD_STACK];
   int sp = 1;
@@ -187,8 +189,9 @@ inline float3 range_sum(__global const RgPhoton* ph, __global const RgKdBounds* 
       __global const RgPhoton* p = ph + mid;
       float3 d = vload3(0, p->pos) - q;
       if (dot(d, d) < r2 && photon_accepted(p, d, n, slab, star)) {
-        sum += vload3(0, p->power);
-        *noise += half_sign(photon_path(p), vload3(0, p->power));
+        const float w = cone_r > 0.0f ? 1.0f - length(d) / cone_r : 1.0f;
+        sum += w * vload3(0, p->power);
+        *noise += half_sign(photon_path(p), w * vload3(0, p->power));
         ++*count;
       }
       int axis = p->axis;

@@ -46,7 +46,19 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
    * overestimate by k/(k-1) (for a Poisson process, (k-1)/A(r_k) is the unbiased
    * density). It is the heap's root, slot 0. */
   const int first = h.n == k ? 1 : 0;
-  if (prm->cone) {
+  if (prm->range_count > (uint)k && h.n == k && k > 1) {
+    /* Widen the k-NN radius to one expected to hold range_count photons (the count
+     * grows as r^2 in a plane, an edge or a corner alike) and sum them all: a fixed
+     * radius has no k-th-photon bias, and the noise falls as 1/sqrt(range_count). */
+    r2 = min(r2 * (float)prm->range_count / (float)(k - 1), max_r2);
+    sum = range_sum(photons, bounds, prm->num_photons, q, n, r2, RG_SLAB_FRACTION * prm->max_radius,
+                    &star, prm->cone ? prm->cone_k : 0.0f, &used, &noise);
+    if (prm->cone) {
+      const float norm = 1.0f - 2.0f / (3.0f * prm->cone_k);
+      sum /= norm;
+      noise /= norm;
+    }
+  } else if (prm->cone) {
     float r = sqrt(r2);
     for (int j = first; j < h.n; ++j) {
       float w = 1.0f - sqrt(h.d2[j]) / (prm->cone_k * r);
@@ -58,13 +70,6 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
     sum /= norm;
     noise /= norm;
     used = h.n - first;
-  } else if (prm->range_count > (uint)k && h.n == k && k > 1) {
-    /* Widen the k-NN radius to one expected to hold range_count photons (the count
-     * grows as r^2 in a plane, an edge or a corner alike) and sum them all: a fixed
-     * radius has no k-th-photon bias, and the noise falls as 1/sqrt(range_count). */
-    r2 = min(r2 * (float)prm->range_count / (float)(k - 1), max_r2);
-    sum = range_sum(photons, bounds, prm->num_photons, q, n, r2, RG_SLAB_FRACTION * prm->max_radius,
-                    &star, &used, &noise);
   } else {
     for (int j = first; j < h.n; ++j) {
       float3 power = vload3(0, photons[h.idx[j]].power);

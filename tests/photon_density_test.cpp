@@ -123,3 +123,67 @@ TEST(Photons, FloorRunningUnderAWallLendsNoPhotonsAcrossIt) {
 
 }  // namespace
 }  // namespace rg
+
+namespace rg {
+namespace {
+
+// The caustic estimate widened past its k-NN radius (DensitySettings::range_count with
+// the cone filter, --caustic-count): equal to the brute-force sum, over every photon
+// within the widened radius r = r_k sqrt(count / (k - 1)), of its power times
+// 1 - d / (cone_k r), over pi r^2 (1 - 2 / (3 cone_k)); r_k being the distance to the
+// k-th nearest photon. Photons uniform on a plane with a denser strip, queries on and
+// off it, no geometry.
+TEST(Photons, ConeFilteredRangeEstimateEqualsBruteForce) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<RgPhoton> photons(30000);
+  for (std::size_t i = 0; i < photons.size(); ++i) {
+    RgPhoton& p = photons[i];
+    p = {};
+    p.pos[0] = i % 3 == 0 ? 0.05f * u(rng) : u(rng);  // a third in a 10 cm strip
+    p.pos[2] = u(rng);
+    p.normal[1] = p.dir[1] = 1.0f;
+    for (float& w : p.power) w = 1.0f + 0.5f * u(rng);
+    p.key = static_cast<rg_u32>(i);
+  }
+  const std::vector<RgPhoton> plain = photons;  // scene order, for the brute force
+  build_kd_tree(photons);
+  std::vector<RgQuery> queries;
+  for (int i = 0; i < 40; ++i) {
+    RgQuery q{};
+    q.normal[1] = 1.0f;
+    q.pos[0] = -0.5f + 0.025f * static_cast<float>(i);
+    q.pos[2] = 0.3f * u(rng);
+    queries.push_back(q);
+  }
+  DensitySettings d;
+  d.k = 128;
+  d.cone = true;
+  d.range_count = 700;
+  d.max_radius = 0.3f;
+  ClContext cl;
+  const DensityResult r = PhotonDensity(cl, photons).estimate(queries, d);
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    std::vector<double> dist;
+    for (const RgPhoton& p : plain)
+      dist.push_back(std::hypot(p.pos[0] - queries[i].pos[0], p.pos[2] - queries[i].pos[2]));
+    std::vector<double> sorted = dist;
+    std::nth_element(sorted.begin(), sorted.begin() + (d.k - 1), sorted.end());
+    const double rk = sorted[d.k - 1];
+    const double rad =
+        std::min(rk * std::sqrt(double(d.range_count) / (d.k - 1)), double(d.max_radius));
+    double sum = 0.0;
+    int n = 0;
+    for (std::size_t j = 0; j < plain.size(); ++j)
+      if (dist[j] < rad) {
+        sum += plain[j].power[0] * (1.0 - dist[j] / (d.cone_k * rad));
+        ++n;
+      }
+    const double want = sum / (3.14159265358979 * rad * rad * (1.0 - 2.0 / (3.0 * d.cone_k)));
+    EXPECT_NEAR(r.irradiance[3 * i] / want, 1.0, 2e-4) << i;
+    EXPECT_NEAR(r.found[i], n, 2) << i;  // photons at the radius, to rounding
+  }
+}
+
+}  // namespace
+}  // namespace rg

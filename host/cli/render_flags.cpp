@@ -83,6 +83,10 @@ const std::vector<Flag<PhotonStageSettings>>& photon_flags() {
                 RG_FIELD(S, irradiance_count), CLI::Range(0u, 1u << 24), std::optional{0u}),
       number<S>("--caustic-k", "Neighbours for caustics", RG_FIELD(S, k_caustic),
                 CLI::Range(1u, unsigned(RG_KNN_MAX)), std::optional<unsigned>{}),
+      number<S>("--caustic-count",
+                "Photons per caustic estimate; above --caustic-k the k-NN radius widens to a "
+                "fixed one expected to hold this many (less noise, more blur; 0: plain k-NN)",
+                RG_FIELD(S, caustic_count), CLI::Range(0u, 1u << 24), std::optional{0u}),
       number<S>("--irradiance-spacing",
                 "Spacing of the irradiance samples on the model, in scene units (default: from "
                 "the photon count, a quarter of an estimate's photons a sample: 25 at --k 100; "

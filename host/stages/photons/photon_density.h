@@ -40,8 +40,9 @@ struct DensitySettings {
   float max_radius = 0.0f;  // search radius cap, in scene units (required)
   bool cone = false;        // cone filter (caustics) instead of box
   float cone_k = 1.1f;      // Jensen's cone constant
-  // Box filter only: more than k widens the k-NN radius to one expected to hold this
-  // many photons and sums them all (less noise, more blur); k or less: plain k-NN.
+  // More than k widens the k-NN radius to one expected to hold this many photons and
+  // sums them all, with the box or the cone filter (less noise, more blur); k or less:
+  // plain k-NN.
   unsigned range_count = 0;
 };
 

@@ -22,6 +22,7 @@ struct PhotonStageSettings {
   // relMSE stayed at 0.0046 with 4x the photons and fell to 0.0022 at 128; every scene
   // with a caustic was better at 128 (cornell-caustics' caustic 4.1e-4 -> 3.0e-4).
   unsigned k_caustic = 128;
+  unsigned caustic_count = 0;       // > k_caustic: fixed-radius (cone) estimate over this many
   float max_radius_global = 0.0f;   // 0: 5% of the scene's diagonal
   float max_radius_caustic = 0.0f;  // 0: 2% of the scene's diagonal
   float lattice_spacing = 0.0f;     // 0: from the photon count ...

@@ -23,6 +23,7 @@ PhotonStage trace_photons(const ClContext& cl, const ClScene& cs, const Scene& s
   st.caustic_density.k = s.k_caustic;
   st.caustic_density.max_radius = s.max_radius_caustic > 0 ? s.max_radius_caustic : 0.02f * diag;
   st.caustic_density.cone = true;
+  st.caustic_density.range_count = s.caustic_count;
   st.geometry = density_geometry(scene, cs.arrays, st.global_density.max_radius, st.maps.back_lit);
   return st;
 }
