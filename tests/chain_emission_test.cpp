@@ -33,59 +33,70 @@ constexpr double kEye = 1.0;    // eye to light, along the axis
 constexpr double kSlab = 0.01;  // the slab's thickness
 constexpr double kIor = 1.5;
 
+using V3 = std::array<double, 3>;
+
+// The OBJ of the scenes below, quad by quad, and the scene around it: the camera at
+// z = -1 looking along +z at the origin, 16 cm across there.
+class SceneText {
+ public:
+  // Corners in order, counter-clockwise seen from the quad's front.
+  void quad(const char* mtl, const std::array<V3, 4>& q) {
+    obj_ << "usemtl " << mtl << "\n";
+    for (const V3& v : q) obj_ << "v " << v[0] << " " << v[1] << " " << v[2] << "\n";
+    obj_ << "f " << nv_ + 1 << " " << nv_ + 2 << " " << nv_ + 3 << " " << nv_ + 4 << "\n";
+    nv_ += 4;
+  }
+  // The axis-aligned quad [x0, x1] x [y0, y1] at z, facing -z or +z.
+  void quad_z(const char* mtl, double x0, double y0, double x1, double y1, double z,
+              bool face_minus_z) {
+    if (face_minus_z)
+      quad(mtl, {{{x0, y0, z}, {x0, y1, z}, {x1, y1, z}, {x1, y0, z}}});
+    else
+      quad(mtl, {{{x0, y0, z}, {x1, y0, z}, {x1, y1, z}, {x0, y1, z}}});
+  }
+  Scene scene(int res) const {
+    test::MemoryFiles m;
+    m.files["s/s.obj"] = "mtllib s.mtl\n" + obj_.str();
+    m.files["s/s.mtl"] =
+        "newmtl light\nKd 0 0 0\nKe 10 10 10\nnewmtl wall\nKd 0.5 0.5 0.5\n"
+        "newmtl glass\nillum 7\nNi 1.5\nTf 1 1 1\nnewmtl mirror\nillum 5\nKs 0.9 0.9 0.9\n";
+    const double fov = 2.0 * std::atan(0.08 / kEye) * 180.0 / 3.14159265358979;
+    m.files["s/scene.json"] =
+        R"({"obj": "s.obj", "camera": {"eye": [0, 0, -1], "look_at": [0, 0, 0], "up": [0, 1, 0],
+        "fov_y": )" +
+        std::to_string(fov) + R"(}, "resolution": [)" + std::to_string(res) + ", " +
+        std::to_string(res) + "]}";
+    return load_scene_from(m, "s/scene.json");
+  }
+
+ private:
+  std::ostringstream obj_;
+  int nv_ = 0;
+};
+
 struct Slab {
   double half_width = 0.03, half_height = 0.03, thickness = kSlab;
 };
 
-// A square light of side `size` at the origin facing -z, the camera at z = -1 looking
-// at it (16 cm across at the light), and with `slab` a glass slab (by default 6 cm x
-// 6 cm, 1 cm thick) from z = -0.3. An unlit wall behind the light gives the photons a
-// surface.
+// A square light of side `size` at the origin facing -z, seen from z = -1, and with
+// `slab` a glass slab (by default 6 cm x 6 cm, 1 cm thick) from z = -0.3. An unlit wall
+// behind the light gives the photons a surface.
 Scene slab_scene(double size, bool slab, int res, const Slab& g = {}) {
-  std::ostringstream o;
-  o << "mtllib s.mtl\n";
-  int nv = 0;
-  auto quad = [&](const char* mtl, double x0, double y0, double x1, double y1, double z,
-                  bool face_minus_z) {
-    o << "usemtl " << mtl << "\n";
-    o << "v " << x0 << " " << y0 << " " << z << "\nv " << x1 << " " << y0 << " " << z << "\n";
-    o << "v " << x1 << " " << y1 << " " << z << "\nv " << x0 << " " << y1 << " " << z << "\n";
-    // Counter-clockwise seen from -z: 1 4 3 2; from +z: 1 2 3 4.
-    if (face_minus_z)
-      o << "f " << nv + 1 << " " << nv + 4 << " " << nv + 3 << " " << nv + 2 << "\n";
-    else
-      o << "f " << nv + 1 << " " << nv + 2 << " " << nv + 3 << " " << nv + 4 << "\n";
-    nv += 4;
-  };
-  quad("light", -size / 2, -size / 2, size / 2, size / 2, 0.0, true);
-  quad("wall", -1, -1, 1, 1, 0.01, true);
+  SceneText t;
+  t.quad_z("light", -size / 2, -size / 2, size / 2, size / 2, 0.0, true);
+  t.quad_z("wall", -1, -1, 1, 1, 0.01, true);
   if (slab) {
     const double hx = g.half_width, hy = g.half_height, z0 = -0.3, z1 = z0 + g.thickness;
-    quad("glass", -hx, -hy, hx, hy, z0, true);   // front, facing the eye
-    quad("glass", -hx, -hy, hx, hy, z1, false);  // back, facing the light
-    o << "usemtl glass\n";                       // the four sides, facing out
+    t.quad_z("glass", -hx, -hy, hx, hy, z0, true);   // front, facing the eye
+    t.quad_z("glass", -hx, -hy, hx, hy, z1, false);  // back, facing the light
     const double c[4][2] = {{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}};
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < 4; ++i) {  // the four sides, facing out
       const double* a = c[i];
       const double* b = c[(i + 1) % 4];
-      o << "v " << a[0] << " " << a[1] << " " << z0 << "\nv " << b[0] << " " << b[1] << " " << z0
-        << "\nv " << b[0] << " " << b[1] << " " << z1 << "\nv " << a[0] << " " << a[1] << " " << z1
-        << "\n";
-      o << "f " << nv + 1 << " " << nv + 2 << " " << nv + 3 << " " << nv + 4 << "\n";
-      nv += 4;
+      t.quad("glass", {{{a[0], a[1], z0}, {b[0], b[1], z0}, {b[0], b[1], z1}, {a[0], a[1], z1}}});
     }
   }
-  test::MemoryFiles m;
-  m.files["s/s.obj"] = o.str();
-  m.files["s/s.mtl"] =
-      "newmtl light\nKd 0 0 0\nKe 10 10 10\nnewmtl wall\nKd 0.5 0.5 0.5\n"
-      "newmtl glass\nillum 7\nNi 1.5\nTf 1 1 1\n";
-  const double fov = 2.0 * std::atan(0.08 / kEye) * 180.0 / 3.14159265358979;
-  m.files["s/scene.json"] = R"({"obj": "s.obj", "camera": {"eye": [0, 0, -1], "look_at": [0, 0, 0],
-      "up": [0, 1, 0], "fov_y": )" +
-                            std::to_string(fov) + R"(}, "resolution": [)" + std::to_string(res) +
-                            ", " + std::to_string(res) + "]}";
-  return load_scene_from(m, "s/scene.json");
+  return t.scene(res);
 }
 
 // Only the emitted term is read: the other stages run at a fraction of their cost.
@@ -132,41 +143,20 @@ TEST(ChainEmission, LightsBelowAPixelThroughGlassKeepTheirFlux) {
     }
 }
 
-using V3 = std::array<double, 3>;
-
 // A periscope: a mirror at 45 degrees 1 m in front of the eye sends the view 30 cm up
 // to another that sends it on, to a square light of side `size` facing back along it
 // (its twice-mirrored image lies 2 m straight ahead). Neither the light nor the upper
 // mirror is in view directly, and the light's image in the lower mirror alone is out
 // of view too, so all of its light comes through two reflections: chain emission.
 Scene periscope_scene(double size, int res) {
-  std::ostringstream o;
-  o << "mtllib s.mtl\n";
-  int nv = 0;
-  auto quad = [&](const char* mtl, const std::array<V3, 4>& q) {
-    o << "usemtl " << mtl << "\n";
-    for (const V3& v : q) o << "v " << v[0] << " " << v[1] << " " << v[2] << "\n";
-    o << "f " << nv + 1 << " " << nv + 2 << " " << nv + 3 << " " << nv + 4 << "\n";
-    nv += 4;
-  };
+  SceneText t;
   const double h = 0.03, r = h / std::sqrt(2.0), l = size / 2;
   // Both mirrors span x and (0, 1, 1); their winding does not matter (both sides reflect).
-  quad("mirror", {{{-h, -r, -r}, {h, -r, -r}, {h, r, r}, {-h, r, r}}});
-  quad("mirror", {{{-h, 0.3 - r, -r}, {h, 0.3 - r, -r}, {h, 0.3 + r, r}, {-h, 0.3 + r, r}}});
-  // Counter-clockwise seen from -z.
-  quad("light", {{{-l, 0.3 - l, 0.7}, {-l, 0.3 + l, 0.7}, {l, 0.3 + l, 0.7}, {l, 0.3 - l, 0.7}}});
-  quad("wall", {{{-1, -1, 1.5}, {-1, 1, 1.5}, {1, 1, 1.5}, {1, -1, 1.5}}});
-  test::MemoryFiles m;
-  m.files["s/s.obj"] = o.str();
-  m.files["s/s.mtl"] =
-      "newmtl light\nKd 0 0 0\nKe 10 10 10\nnewmtl wall\nKd 0.5 0.5 0.5\n"
-      "newmtl mirror\nillum 5\nKs 0.9 0.9 0.9\n";
-  const double fov = 2.0 * std::atan(0.08 / kEye) * 180.0 / 3.14159265358979;
-  m.files["s/scene.json"] = R"({"obj": "s.obj", "camera": {"eye": [0, 0, -1], "look_at": [0, 0, 0],
-      "up": [0, 1, 0], "fov_y": )" +
-                            std::to_string(fov) + R"(}, "resolution": [)" + std::to_string(res) +
-                            ", " + std::to_string(res) + "]}";
-  return load_scene_from(m, "s/scene.json");
+  t.quad("mirror", {{{-h, -r, -r}, {h, -r, -r}, {h, r, r}, {-h, r, r}}});
+  t.quad("mirror", {{{-h, 0.3 - r, -r}, {h, 0.3 - r, -r}, {h, 0.3 + r, r}, {-h, 0.3 + r, r}}});
+  t.quad_z("light", -l, 0.3 - l, l, 0.3 + l, 0.7, true);
+  t.quad_z("wall", -1, -1, 1, 1, 1.5, true);
+  return t.scene(res);
 }
 
 // Through the periscope the light's image is its own square seen face-on from 2 m
