@@ -166,16 +166,18 @@ __kernel void gather_write(GATHER_KERNEL_ARGS, __global const uint* offsets,
  * the sample's position in the pixel, exact for flat facets), and at every segment that
  * an emitter triangle faces, within the segment's length, the triangle is mapped back
  * through the linearised chain to the pixel: its preimage, clipped to the pixel, is a
- * region to sample where it is under a sixteenth of the pixel (larger ones the uniform
- * samples already meet often: aiming at them measured worse on nested-glass and
- * glass-pane, whose lights' images through glass are large and cut up by facets). The
- * pixel's samples then come from a fixed mixture of the whole pixel (half of them) and
- * those regions, weighted by the power heuristic (Veach's multi-sample estimator,
- * exponent 2), so the estimate stays unbiased wherever the linearisation is wrong (a
- * facet edge, a curved map) and only its noise depends on how well the regions fit.
- * (The balance heuristic leaves a region's estimate at the mercy of the few uniform
- * samples that fall in it: 1 in 32 moves it by 3%.) A pixel without regions takes its
- * uniform samples only, as before aiming. */
+ * region to sample where it is under a quarter of the pixel (the uniform samples meet a
+ * larger one 16 times or more). Each region is found again from a seed at its centroid
+ * and kept only if it contains that seed: a linearisation is exact at its seed, so the
+ * chain from there meets the emitter. Without that check, regions linearised on one
+ * facet of a curved surface were sampled where the chain crosses others (nested-glass's
+ * emitted relMSE rose from 0.0014 to 0.0023). The pixel's samples then come from a
+ * fixed mixture of the whole pixel (half of them) and those regions, weighted by the
+ * power heuristic (Veach's multi-sample estimator, exponent 2), so the estimate stays
+ * unbiased wherever the linearisation is wrong (a facet edge, a curved map) and only its
+ * noise depends on how well the regions fit. (The balance heuristic leaves a region's
+ * estimate at the mercy of the few uniform samples that fall in it: 1 in 32 moves it by
+ * 3%.) A pixel without regions takes its uniform samples only, as before aiming. */
 #define RG_AIM_REGIONS 8 /* emitters' regions; the faces' pieces (RgChainPieces) join them */
 #define RG_AIM_VERTS 8 /* a triangle clipped to the pixel's square has at most 7 */
 #define RG_AIM_MAX_AREA 0.25f /* of the pixel: the largest region aimed at */
