@@ -50,7 +50,9 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
     /* Widen the k-NN radius to one expected to hold range_count photons (the count
      * grows as r^2 in a plane, an edge or a corner alike) and sum them all: a fixed
      * radius has no k-th-photon bias, and the noise falls as 1/sqrt(range_count). */
-    r2 = min(r2 * (float)prm->range_count / (float)(k - 1), max_r2);
+    float w2 = r2 * (float)prm->range_count / (float)(k - 1);
+    if (prm->widen_cap > 0.0f) w2 = min(w2, max(r2, prm->widen_cap * prm->widen_cap));
+    r2 = min(w2, max_r2);
     sum = range_sum(photons, bounds, prm->num_photons, q, n, r2, RG_SLAB_FRACTION * prm->max_radius,
                     &star, prm->cone ? prm->cone_k : 0.0f, &used, &noise);
     if (prm->cone) {

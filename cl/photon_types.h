@@ -94,6 +94,8 @@ typedef struct RgDensityParams {
   rg_u32 num_surface_tris; /* 0: divide by pi r^2 (no surfaces given) */
   rg_u32 num_occluders;    /* 0: no visibility star (every photon in the ball is seen) */
   float ray_epsilon;       /* the star's rays run this far above the surface */
+  float widen_cap;         /* > 0: range_count widens no farther than this (or r_k) */
+  rg_u32 pad0;
 } RgDensityParams;
 
 #define RG_KNN_MAX 128
@@ -116,7 +118,7 @@ static_assert(sizeof(RgPhotonLight) == 32);
 static_assert(sizeof(RgSphere) == 16);
 static_assert(sizeof(RgPhotonParams) == 32);
 static_assert(sizeof(RgQuery) == 32);
-static_assert(sizeof(RgDensityParams) == 40);
+static_assert(sizeof(RgDensityParams) == 48);
 static_assert(sizeof(RgKdBounds) == 64);
 static_assert(sizeof(RgSurfaceHit) == 48);
 #endif

@@ -85,8 +85,9 @@ const std::vector<Flag<PhotonStageSettings>>& photon_flags() {
                 CLI::Range(1u, unsigned(RG_KNN_MAX)), std::optional<unsigned>{}),
       number<S>("--caustic-count",
                 "Photons per caustic estimate; above --caustic-k the k-NN radius widens to a "
-                "fixed one expected to hold this many (less noise, more blur; 0: plain k-NN)",
-                RG_FIELD(S, caustic_count), CLI::Range(0u, 1u << 24), std::optional{0u}),
+                "fixed one expected to hold this many, but no farther than two pixels' "
+                "footprint (less noise, more blur; 0: plain k-NN)",
+                RG_FIELD(S, caustic_count), CLI::Range(0u, 1u << 24), std::optional<unsigned>{}),
       number<S>("--irradiance-spacing",
                 "Spacing of the irradiance samples on the model, in scene units (default: from "
                 "the photon count, a quarter of an estimate's photons a sample: 25 at --k 100; "

@@ -44,6 +44,8 @@ struct DensitySettings {
   // sums them all, with the box or the cone filter (less noise, more blur); k or less:
   // plain k-NN.
   unsigned range_count = 0;
+  // > 0: the widened radius goes no farther than this, or the k-NN radius if larger.
+  float widen_cap = 0.0f;
 };
 
 struct DensityResult {

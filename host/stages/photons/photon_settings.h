@@ -22,7 +22,12 @@ struct PhotonStageSettings {
   // relMSE stayed at 0.0046 with 4x the photons and fell to 0.0022 at 128; every scene
   // with a caustic was better at 128 (cornell-caustics' caustic 4.1e-4 -> 3.0e-4).
   unsigned k_caustic = 128;
-  unsigned caustic_count = 0;       // > k_caustic: fixed-radius (cone) estimate over this many
+  // > k_caustic: the k-NN radius widens to a fixed one expected to hold this many
+  // (cone-filtered), less noise for more blur ...
+  unsigned caustic_count = 512;
+  // ... but no farther than this (the render: two pixels' footprint,
+  // caustic_widen_cap in photon_stage.h), or the k-NN radius if larger. 0: no cap.
+  float caustic_widen_cap = 0.0f;
   float max_radius_global = 0.0f;   // 0: 5% of the scene's diagonal
   float max_radius_caustic = 0.0f;  // 0: 2% of the scene's diagonal
   float lattice_spacing = 0.0f;     // 0: from the photon count ...
