@@ -83,13 +83,14 @@ const HardCase kCases[] = {
      {{RG_TERM_DIRECT, 0.0125}}},  // -0.35..-0.82% (was -2.2..-3.4%)
     {"grazing-light", {{kTotal, 0.0017}}},  // 0.00115 (0.0032): 1 degree from edge-on, 1 mm
                                             // from the wall
-    {"tir-slab", {{kTotal, 0.002}}},        // 0.0018 (0.0060; 0.0035 at caustic k 64: its caustic
-                                            // estimate's noise)
-    // 0.00198 (0.0082; 0.0023 at caustic k 64); emitted 0.0014 from the 64 chains a pixel
-    // through two glass spheres, caustic 0.0020. The bound is left above the goal: 1%
-    // over what it measures. Indirect mean -0.4..-0.6% (-0.7..-1.0% while the gather's
-    // rays started a texel off the surface: final_gather.cpp); caustic -0.2..0%.
-    {"nested-glass", {{kTotal, 0.003}}},
+    // 0.00078 (0.0060; 0.0035 at caustic k 64, 0.0017 at k 128: its caustic estimate's
+    // noise, now from 512 photons: photon_settings.h)
+    {"tir-slab", {{kTotal, 0.0012}}},
+    // 0.00181 (0.0082; 0.0023 at caustic k 64, 0.00197 at k 128); emitted 0.0014 from
+    // the 64 chains a pixel through two glass spheres, caustic 0.0018. Indirect mean
+    // -0.4..-0.6% (-0.7..-1.0% while the gather's rays started a texel off the surface:
+    // final_gather.cpp); caustic -0.8% (-0.2..0% at k 128: the wider estimate's blur).
+    {"nested-glass", {{kTotal, 0.0027}}},
     {"camera-in-glass", {{kTotal, 0.0009}}},  // 0.00061 (0.0017)
     {"mirror-mirror", {{kTotal, 0.0017}}},    // 0.0011 (0.0034): chains cut at depth 16 or
                                               // weight 1e-3
@@ -107,14 +108,14 @@ const HardCase kCases[] = {
     // mean +0.1..+0.6%, no leak. Direct estimate 2.6 times its true relMSE (the pixel
     // samples': 2e-5 with AA off).
     {"t-junction", {{kTotal, 0.0007}}, {}, false, 3.3, true},
-    // 0.0026, above the goal: the room lit through a glass pane. Caustic 0.0037 (the
-    // k-NN estimate's noise at k 128, which the estimate sees: 0.0040) and emitted
-    // 0.00047 (the light seen through the pane's 1 cm front face, narrower than a pixel:
+    // 0.0016: the room lit through a glass pane (0.0026, above the goal, at caustic k
+    // 128: its caustic 0.0038 was the k-NN estimate's noise, 0.0020 from 512 photons)
+    // and emitted 0.00047 (the light seen through the pane's 1 cm front face, narrower than a pixel:
     // 0.0040 while no chain ran beside the glass the samples saw, 0.0011 while the
     // chains there were uniform over the pixel, gather_points.h; the terms are not
     // judged). The direct light that passes the pane's edges is 3.5..7% low (the mean
     // bound: 1.5x that).
-    {"glass-pane", {{kTotal, 0.004}}, {{RG_TERM_DIRECT, 0.105}}, false, 2.0, false},
+    {"glass-pane", {{kTotal, 0.0024}}, {{RG_TERM_DIRECT, 0.105}}, false, 2.0, false},
     // 0.00016: a 128 x 16 image at 110 degrees across. Total estimate 3.4 and direct 6.8
     // times the true relMSE (the pixel samples': 3e-8 with AA off).
     {"wide-strip", {{kTotal, 0.00025}}, {}, false, 8.5, true},

@@ -26,7 +26,9 @@ struct PhotonStageSettings {
   // (cone-filtered), less noise for more blur ...
   unsigned caustic_count = 512;
   // ... but no farther than this (the render: two pixels' footprint,
-  // caustic_widen_cap in photon_stage.h), or the k-NN radius if larger. 0: no cap.
+  // caustic_widen_cap in photon_stage.h), or the k-NN radius if larger. 0: not widened
+  // (the stage alone does not know the pixels; uncapped, cornell-caustics' sharp caustic
+  // at 256x256 blurred to twice its error).
   float caustic_widen_cap = 0.0f;
   float max_radius_global = 0.0f;   // 0: 5% of the scene's diagonal
   float max_radius_caustic = 0.0f;  // 0: 2% of the scene's diagonal

@@ -23,7 +23,8 @@ PhotonStage trace_photons(const ClContext& cl, const ClScene& cs, const Scene& s
   st.caustic_density.k = s.k_caustic;
   st.caustic_density.max_radius = s.max_radius_caustic > 0 ? s.max_radius_caustic : 0.02f * diag;
   st.caustic_density.cone = true;
-  st.caustic_density.range_count = s.caustic_count;
+  // Widened only up to a cap (the render's and the photons command's: from the pixels).
+  st.caustic_density.range_count = s.caustic_widen_cap > 0.0f ? s.caustic_count : 0u;
   st.caustic_density.widen_cap = s.caustic_widen_cap;
   st.geometry = density_geometry(scene, cs.arrays, st.global_density.max_radius, st.maps.back_lit);
   return st;
