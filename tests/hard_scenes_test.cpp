@@ -50,8 +50,9 @@ struct HardCase {
 };
 
 // relMSE bounds: about 1.5x the relMSE each scene has at the defaults on this machine,
-// and at most the hard scenes' goal of 0.002 (measured values in the comments, with
-// what they were before, the issue 15 notes have the tables). The references whose own
+// and at most the hard scenes' goal of 0.002, which holds nested-glass (0.00181) and
+// glass-pane (0.00161) itself (measured values in the comments, with what they were
+// before, the issue 15 notes have the tables). The references whose own
 // noise was above 5e-4 were rendered longer first (README): with 8192 spp, tir-slab,
 // nested-glass and mirror-mirror measured about 0.002 above their error from the
 // reference's noise alone. The two cases that were wrong (thin wall, flipped wall) have
@@ -90,7 +91,7 @@ const HardCase kCases[] = {
     // the 64 chains a pixel through two glass spheres, caustic 0.0018. Indirect mean
     // -0.4..-0.6% (-0.7..-1.0% while the gather's rays started a texel off the surface:
     // final_gather.cpp); caustic -0.8% (-0.2..0% at k 128: the wider estimate's blur).
-    {"nested-glass", {{kTotal, 0.0027}}},
+    {"nested-glass", {{kTotal, 0.002}}},
     {"camera-in-glass", {{kTotal, 0.0009}}},  // 0.00061 (0.0017)
     {"mirror-mirror", {{kTotal, 0.0017}}},    // 0.0011 (0.0034): chains cut at depth 16 or
                                               // weight 1e-3
@@ -110,12 +111,11 @@ const HardCase kCases[] = {
     {"t-junction", {{kTotal, 0.0007}}, {}, false, 3.3, true},
     // 0.0016: the room lit through a glass pane (0.0026, above the goal, at caustic k
     // 128: its caustic 0.0038 was the k-NN estimate's noise, 0.0020 from 512 photons)
-    // and emitted 0.00047 (the light seen through the pane's 1 cm front face, narrower than a pixel:
-    // 0.0040 while no chain ran beside the glass the samples saw, 0.0011 while the
-    // chains there were uniform over the pixel, gather_points.h; the terms are not
-    // judged). The direct light that passes the pane's edges is 3.5..7% low (the mean
-    // bound: 1.5x that).
-    {"glass-pane", {{kTotal, 0.0024}}, {{RG_TERM_DIRECT, 0.105}}, false, 2.0, false},
+    // and emitted 0.00047 (the light seen through the pane's 1 cm front face, narrower than a
+    // pixel: 0.0040 while no chain ran beside the glass the samples saw, 0.0011 while the chains
+    // there were uniform over the pixel, gather_points.h; the terms are not judged). The direct
+    // light that passes the pane's edges is 3.5..7% low (the mean bound: 1.5x that).
+    {"glass-pane", {{kTotal, 0.002}}, {{RG_TERM_DIRECT, 0.105}}, false, 2.0, false},
     // 0.00016: a 128 x 16 image at 110 degrees across. Total estimate 3.4 and direct 6.8
     // times the true relMSE (the pixel samples': 3e-8 with AA off).
     {"wide-strip", {{kTotal, 0.00025}}, {}, false, 8.5, true},
