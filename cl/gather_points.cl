@@ -178,8 +178,8 @@ __kernel void gather_write(GATHER_KERNEL_ARGS, __global const uint* offsets,
  * noise depends on how well the regions fit. (The balance heuristic leaves a region's
  * estimate at the mercy of the few uniform samples that fall in it: 1 in 32 moves it by
  * 3%.) A pixel without regions takes its uniform samples only, as before aiming. */
-#define RG_AIM_REGIONS 8 /* emitters' regions; the faces' pieces (RgChainPieces) join them */
-#define RG_AIM_VERTS 8 /* a triangle clipped to the pixel's square has at most 7 */
+#define RG_AIM_REGIONS 8      /* emitters' regions; the faces' pieces (RgChainPieces) join them */
+#define RG_AIM_VERTS 8        /* a triangle clipped to the pixel's square has at most 7 */
 #define RG_AIM_MAX_AREA 0.25f /* of the pixel: the largest region aimed at */
 #define RG_AIM_STACK 16
 #define RG_AIM_MAX_LIGHTS 256 /* emitter triangles tried per segment */
@@ -200,7 +200,7 @@ typedef struct {
 typedef struct {
   float3 org, dir, w;
   float3 dox, doy, ddx, ddy; /* d org and d dir by the sample's x and y in the pixel */
-  uint path; /* as AimRegion's */
+  uint path;                 /* as AimRegion's */
   int depth;
   bool imaged;
 } DiffBranch;
@@ -233,7 +233,8 @@ inline bool clip_half_plane(const Polygon* p, float2 a, float2 b, Polygon* out) 
 /* f clipped to the triangle t (either winding), in place; false, with f unchanged,
  * where the clip leaves nothing or does not fit. */
 inline bool clip_to_triangle(Polygon* f, const float2 t[3]) {
-  const bool ccw = (t[1].x - t[0].x) * (t[2].y - t[0].y) - (t[1].y - t[0].y) * (t[2].x - t[0].x) > 0.0f;
+  const bool ccw =
+      (t[1].x - t[0].x) * (t[2].y - t[0].y) - (t[1].y - t[0].y) * (t[2].x - t[0].x) > 0.0f;
   const float2 tt[3] = {t[0], ccw ? t[1] : t[2], ccw ? t[2] : t[1]};
   Polygon a = *f, b;
   for (int i = 0; i < 3; ++i) {
@@ -325,7 +326,8 @@ inline int aim_segment(const GatherScene* s, __global const RgLight* lights, uin
      * the same one. (Not one per place: a slab's echo, once round inside, lies almost
      * on the light's main image, 1% smaller.) */
     bool seen = false;
-    for (int k = 0; k < nreg && !seen; ++k) seen = reg[k].emitter == (int)l && reg[k].path == br->path;
+    for (int k = 0; k < nreg && !seen; ++k)
+      seen = reg[k].emitter == (int)l && reg[k].path == br->path;
     float2 x[3];
     if (seen || !preimage(br, te, ne, v, x0, x)) continue;
     AimRegion r;
@@ -388,7 +390,8 @@ inline int aim_chains(const GatherScene* s, __constant const RgCamera* cam,
     int tri;
     float u, v;
     const float t = bvh_closest(s->bvh, &ray, 0.0f, INFINITY, &tri, &u, &v);
-    if (!br.imaged) nreg = aim_segment(s, lights, num_lights, &br, t < 0.0f ? INFINITY : t, x0, reg, nreg);
+    if (!br.imaged)
+      nreg = aim_segment(s, lights, num_lights, &br, t < 0.0f ? INFINITY : t, x0, reg, nreg);
     if (t < 0.0f || br.depth >= (int)prm->max_depth) continue;
     __global const RgMaterial* m = s->materials + s->tri_material[tri];
     if (m->type == RG_MAT_DIFFUSE) continue;
@@ -452,8 +455,8 @@ inline float3 chain_sample(const GatherScene* s, __constant const RgCamera* cam,
  * emitters' and, in pieces[id], those of the mirror and glass faces where they cover
  * little of the pixel) they are the host's jitter, shifted per pixel, and the estimate
  * is their mean; with them, half the pixel's samples are those and the rest sample the
- * regions, each sample weighted by the power heuristic. No gather point is written, so a chain costs its
- * rays only. out[2 id]: the estimate; out[2 id + 1]: its noise, half the difference of
+ * regions, each sample weighted by the power heuristic. No gather point is written, so a chain
+ * costs its rays only. out[2 id]: the estimate; out[2 id + 1]: its noise, half the difference of
  * the estimates from the samples of even and of odd index within each component (each
  * a run of one Kronecker sequence, with the same counts; host/render/render_error.h),
  * 0 for one sample. */
@@ -463,8 +466,8 @@ __kernel void chain_emission(__global const RgTriangle* tris, __global const RgB
                              __constant const RgCamera* cam, __constant const RgGatherParams* prm,
                              __global const uint* pixels, __global const RgChainPieces* pieces,
                              __global const float* jitter, const uint spp, const uint seed,
-                             __global const RgLight* lights,
-                             const uint num_lights, __global float4* out) {
+                             __global const RgLight* lights, const uint num_lights,
+                             __global float4* out) {
   const uint id = get_global_id(0);
   if (id >= prm->num_samples) return;
   GATHER_SCENE_INIT
@@ -548,7 +551,8 @@ __kernel void chain_emission(__global const RgTriangle* tris, __global const RgB
         x = (float2)(jitter[2 * k] + sx, jitter[2 * k + 1] + sy);
         x -= floor(x);
       } else {
-        float2 u = (float2)(sx + 0.7548776662466927f * (float)k, sy + 0.5698402909980532f * (float)k);
+        float2 u =
+            (float2)(sx + 0.7548776662466927f * (float)k, sy + 0.5698402909980532f * (float)k);
         x = polygon_point(&reg[c].f, reg[c].area, u - floor(u));
       }
       /* q: each component's count times its density at x (a sample is in its own
@@ -570,8 +574,8 @@ __kernel void chain_emission(__global const RgTriangle* tris, __global const RgB
   float3 noise = (float3)(0.0f);
   const uint n = nreg ? 2u : spp;
   if (n > 1u)
-    noise = 0.5f * (float)n *
-            ((sum - sum_odd) / (float)((n + 1u) / 2u) - sum_odd / (float)(n / 2u));
+    noise =
+        0.5f * (float)n * ((sum - sum_odd) / (float)((n + 1u) / 2u) - sum_odd / (float)(n / 2u));
   out[2 * id] = (float4)(sum, 0.0f);
   out[2 * id + 1] = (float4)(noise, 0.0f);
 }
