@@ -171,7 +171,7 @@ __kernel void gather_write(GATHER_KERNEL_ARGS, __global const uint* offsets,
  * and kept only if it contains that seed: a linearisation is exact at its seed, so the
  * chain from there meets the emitter. Without that check, regions linearised on one
  * facet of a curved surface were sampled where the chain crosses others (nested-glass's
- * emitted relMSE rose from 0.0014 to 0.0023). The pixel's samples then come from a
+ * emitted relMSE rose from 0.0014 to 0.0017). The pixel's samples then come from a
  * fixed mixture of the whole pixel (half of them) and those regions, weighted by the
  * power heuristic (Veach's multi-sample estimator, exponent 2), so the estimate stays
  * unbiased wherever the linearisation is wrong (a facet edge, a curved map) and only its
