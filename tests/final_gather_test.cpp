@@ -216,7 +216,10 @@ std::pair<double, double> rel_mse(const std::vector<float>& x, const std::vector
 // quadrature of the hemisphere integral (exactly 1). Every direction from inside meets
 // some wall's front face, so the gather must reproduce a E0 Q(n) to float rounding
 // (1e-5), and Q(n) itself is within 1e-3 of 1 for D = 256 and 1e-4 for D = 1024.
-// Some points lie within 0.0005 .. 0.04 (0.04 .. 3 texels) of an edge or a corner.
+// Some points lie within 0.0005 .. 0.04 (0.04 .. 3 texels) of an edge or a corner, and
+// some within 1e-7 .. 1e-4 of one: those within 1e-4 texel of the other wall's plane
+// passed it as if it were their own, and their rays left the box (seen first in a
+// sealed box's render, a point of its back wall 1e-6 from its side wall).
 TEST(FinalGather, FurnaceGivesAlbedoTimesIrradiance) {
   const test::MemoryFiles files = test::furnace_scene("", 8, 1);
   SceneSetup s = setup_of(load_scene_from(files, "f/scene.json"));
@@ -234,6 +237,11 @@ TEST(FinalGather, FurnaceGivesAlbedoTimesIrradiance) {
     const double e =
         0.0005 + 0.001 * k;  // 0.0005 .. 0.04: up to ~5 texels from the corner at res 256
     points.push_back(point_at({-1.0 + e, -1.0, -1.0 + 2 * e}, {0, 1, 0}));
+    points.push_back(point_at({1.0, 0.3 - e, 1.0 - e}, {-1, 0, 0}));
+  }
+  for (double e : {1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 1e-4}) {
+    points.push_back(point_at({1.0 - e, 0.2, -1.0}, {0, 0, 1}));
+    points.push_back(point_at({-0.4, -1.0 + e, 1.0}, {0, 0, -1}));
     points.push_back(point_at({1.0, 0.3 - e, 1.0 - e}, {-1, 0, 0}));
   }
   vk::Context ctx(vk::VkOptions{.device = "", .validation = true});
@@ -272,12 +280,12 @@ TEST(FinalGather, FurnaceGivesAlbedoTimesIrradiance) {
   EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
 }
 
-// The ray the gather traces (FinalGather::irradiance): from x along w, the nearest
-// triangle met but those whose plane holds x (its own, a coplanar neighbour) and those
-// met from behind within `offset` (a neighbour's plane past a convex edge next to x),
-// with gather_resolve.comp's test for "in the plane": within 1e-4 of the offset (a texel)
-// plus 4e-7 of x's largest coordinate (about 3 float steps).
-CpuHit gather_cast(const std::vector<RgTriangle>& tris, D3 x, D3 w, double offset) {
+// The ray the gather traces (FinalGather::irradiance): from x (normal n) along w, the
+// nearest triangle met but those whose plane holds x (its own, a coplanar neighbour) and
+// those met from behind within `offset` (a neighbour's plane past a convex edge next to
+// x), with gather_resolve.comp's test for "in the plane": parallel to x's, and within 1e-4
+// of the offset (a texel) plus 4e-7 of x's largest coordinate (about 3 float steps).
+CpuHit gather_cast(const std::vector<RgTriangle>& tris, D3 x, D3 n, D3 w, double offset) {
   CpuHit best;
   for (std::size_t i = 0; i < tris.size(); ++i) {
     const RgTriangle& t = tris[i];
@@ -286,7 +294,9 @@ CpuHit gather_cast(const std::vector<RgTriangle>& tris, D3 x, D3 w, double offse
     const D3 v0 = d3(t.v0), nt = cross(sub(d3(t.v1), v0), sub(d3(t.v2), v0));
     const double len = std::sqrt(dot(nt, nt));
     const double mag = std::max({std::abs(x[0]), std::abs(x[1]), std::abs(x[2])});
-    if (std::abs(dot(nt, sub(x, v0))) <= (1e-4 * offset + 4e-7 * mag) * len) continue;
+    if (std::abs(dot(nt, sub(x, v0))) <= (1e-4 * offset + 4e-7 * mag) * len &&
+        std::abs(dot(nt, n)) >= (1.0 - 1e-5) * len * std::sqrt(dot(n, n)))
+      continue;
     if (dot(nt, w) > 0.0 && h->t < offset) continue;
     best = {static_cast<int>(i), h->t, h->b1, h->b2};
   }
@@ -306,7 +316,7 @@ bool clean_pair(const std::vector<RgTriangle>& tris, D3 o, D3 w, D3 n, double te
     const double ang = k * std::numbers::pi / 4.0, reach = (k < 8 ? 1.0 : 2.0) * texel;
     D3 shift = add(mul(r, reach * std::cos(ang)), mul(u, reach * std::sin(ang)));
     shift = add(shift, mul(w, -dot(n, shift) / c));  // in x's plane
-    if (gather_cast(tris, add(o, shift), w, offset).triangle != triangle) return false;
+    if (gather_cast(tris, add(o, shift), n, w, offset).triangle != triangle) return false;
   }
   return true;
 }
@@ -347,7 +357,7 @@ TEST(FinalGather, MatchesCpuRayCastOnCornellBox) {
         if (c <= 0.0) continue;
         ++pairs;
         const D3 o = d3(points[i].pos);
-        const CpuHit h = gather_cast(tris, o, w, offset);
+        const CpuHit h = gather_cast(tris, o, n, w, offset);
         double want = 0.0;  // channel 0
         if (h.triangle >= 0) {
           const RgTriangle& t = tris[static_cast<std::size_t>(h.triangle)];
@@ -426,7 +436,7 @@ TEST(FinalGather, InverseDistancesMatchCpuRayCastOnCornellBox) {
         }
         ++pairs;
         const D3 o = d3(points[i].pos);
-        const CpuHit h = gather_cast(tris, o, w, offset);
+        const CpuHit h = gather_cast(tris, o, n, w, offset);
         const double want = h.triangle >= 0 ? 1.0 / h.t : 0.0;
         hits += h.triangle >= 0;
         const bool is_clean = clean_pair(tris, o, w, n, texel, offset, h.triangle);
@@ -483,7 +493,7 @@ TEST(FinalGather, DoesNotSeeThroughTheSpheresOutlines) {
     for (std::size_t i = 0; i < points.size(); ++i) {
       const D3 n = d3(points[i].normal);
       if (dot(n, w) <= 0.0) continue;
-      const CpuHit h = gather_cast(tris, d3(points[i].pos), w, offset);
+      const CpuHit h = gather_cast(tris, d3(points[i].pos), n, w, offset);
       if (h.triangle < 0 || s.diffuse[static_cast<std::size_t>(h.triangle)]) continue;
       ++on_sphere;
       leaked += e[3 * i] > 0.0f;

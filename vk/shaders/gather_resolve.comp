@@ -134,7 +134,7 @@ bool beyond_open_edge(uint t, float b1, float b2, bool front) {
          (b2 < 0.0 && (closed & 4u) == 0u);
 }
 
-void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
+void consider(uint t, vec3 p, vec3 nx, vec3 w, inout float best, inout uint best_t) {
   vec4 v0w = tris[t].v0;  // w: 1 on emitters (RgTriangle)
   vec3 v0 = v0w.xyz;
   vec3 e1 = tris[t].v1.xyz - v0, e2 = tris[t].v2.xyz - v0;
@@ -145,9 +145,13 @@ void consider(uint t, vec3 p, vec3 w, inout float best, inout uint best_t) {
   // Within 1e-4 texel, or about 3 float steps of x's coordinates in a scene far from the
   // origin, where x is rounded by more than that: off a face the camera sees from behind
   // (x's normal against t's winding), its own plane would be met in front, close by.
+  // Only a plane parallel to x's: x as near a wall across a concave edge (a point of a
+  // box's back wall 1e-6 from its side wall) sees that wall, and passed it, the rays
+  // leaked out of a sealed box.
   float side = dot(n, p - v0), ln = length(n);
   float mag = max(max(abs(p.x), abs(p.y)), abs(p.z));
-  if (abs(side) <= (1e-4 * pc.texel + 4e-7 * mag) * ln) return;
+  if (abs(side) <= (1e-4 * pc.texel + 4e-7 * mag) * ln && abs(dot(n, nx)) >= (1.0 - 1e-5) * ln)
+    return;
   // An emitter is met 2e-6 of lambda nearer than its plane, so that it wins the tie with
   // a surface in its plane (a light laid on a ceiling: their lambdas differ by rounding,
   // about 1e-7), as in the G-buffer and the BVH's closest hits; well within beats()'s
@@ -286,13 +290,13 @@ vec3 radiance(uint t, vec3 p, vec3 w, float lambda) {
 }
 
 // The nearest candidate in one texel's list, and the list's length.
-uint walk(ivec2 t, uint k, vec3 p, vec3 w, inout float best, inout uint best_t) {
+uint walk(ivec2 t, uint k, vec3 p, vec3 nx, vec3 w, inout float best, inout uint best_t) {
   if (t.x < 0) return 0u;
   uint node = imageLoad(heads, ivec3(t, int(k))).r;
   uint len = 0u;
   while (node != 0u) {
     uvec2 nd = nodes[node - 1u];
-    consider(nd.x, p, w, best, best_t);
+    consider(nd.x, p, nx, w, best, best_t);
     node = nd.y;
     ++len;
   }
@@ -300,10 +304,10 @@ uint walk(ivec2 t, uint k, vec3 p, vec3 w, inout float best, inout uint best_t) 
 }
 
 // Folds one peeled layer's triangle at texel t into (best, best_t).
-void merge_layer(ivec2 t, vec3 p, vec3 w, inout float best, inout uint best_t) {
+void merge_layer(ivec2 t, vec3 p, vec3 nx, vec3 w, inout float best, inout uint best_t) {
   if (t.x < 0) return;
   uint id = texelFetch(layers, ivec3(t, int(pc.layer)), 0).y;
-  if (id != 0u) consider(id - 1u, p, w, best, best_t);
+  if (id != 0u) consider(id - 1u, p, nx, w, best, best_t);
 }
 
 void main() {
@@ -326,9 +330,9 @@ void main() {
       texels_of(f, p, t);
       float best = uintBitsToFloat(kInfBits), fb = uintBitsToFloat(kInfBits);
       uint best_t = 0u, fb_t = 0u;
-      longest = max(longest, walk(t[0], k, p, w, best, best_t));
+      longest = max(longest, walk(t[0], k, p, nx, w, best, best_t));
       if (pc.distances == 0u)
-        for (int j = 1; j < 4; ++j) walk(t[j], k, p, w, fb, fb_t);
+        for (int j = 1; j < 4; ++j) walk(t[j], k, p, nx, w, fb, fb_t);
       float lambda;
       uint hit = pick(best, best_t, fb, fb_t, lambda);
       if (hit == 0u) continue;
@@ -356,9 +360,9 @@ void main() {
     texels_of(f, p, t);
     float best = uintBitsToFloat(s.x), fallback = uintBitsToFloat(s.z);
     uint best_t = s.y, fallback_t = s.w;
-    merge_layer(t[0], p, w, best, best_t);
+    merge_layer(t[0], p, nx, w, best, best_t);
     if (pc.distances == 0u)
-      for (int j = 1; j < 4; ++j) merge_layer(t[j], p, w, fallback, fallback_t);
+      for (int j = 1; j < 4; ++j) merge_layer(t[j], p, nx, w, fallback, fallback_t);
     uvec4 next = uvec4(floatBitsToUint(best), best_t, floatBitsToUint(fallback), fallback_t);
     if (next != s) state[i] = next;
   } else if (pc.mode == kModePeelShade) {
