@@ -81,9 +81,9 @@ TEST(ErrorEstimate, DirectNoiseIsTheHalvesDifference) {
 }
 
 // A pixel of n samples with values f_s (each weighted 1 / n, as the gather points are):
-// the factors give (mean of the even ranks - mean of the odd ranks) / 2, for n even and
-// odd; a pixel of one sample gets 0; points of one sample (a specular chain's) share its
-// factor.
+// the factors give sqrt(n_A n_B) / n (mean of the first n_A = ceil(n/2) - mean of the
+// other n_B), for n even and odd; a pixel of one sample gets 0; points of one sample (a specular
+// chain's) share its factor.
 TEST(ErrorEstimate, PixelFactorsGiveTheHalvesDifference) {
   // Pixel 0: 9 samples, one point each; pixel 1: 4 samples, sample 0 with two points;
   // pixel 2: one sample. Samples interleaved across pixels, as the passes lay them out.
@@ -110,7 +110,7 @@ TEST(ErrorEstimate, PixelFactorsGiveTheHalvesDifference) {
   for (std::size_t i = 0; i < v.size(); ++i) v[i] = 1.0 + 0.37 * static_cast<double>(i * i % 11);
   for (int pixel : {0, 1, 2}) {
     const int n = pixel == 0 ? 9 : pixel == 1 ? 4 : 1;
-    double got = 0.0, even = 0.0, odd = 0.0;
+    double got = 0.0, sum_a = 0.0, sum_b = 0.0;
     int rank = 0;
     for (std::size_t s = 0; s < samples.size(); ++s) {
       if (samples[s].pixel != pixel) continue;
@@ -120,9 +120,10 @@ TEST(ErrorEstimate, PixelFactorsGiveTheHalvesDifference) {
         value += v[i];
         got += f[i] * v[i] / n;
       }
-      (rank++ % 2 == 0 ? even : odd) += value;
+      (rank++ < (n + 1) / 2 ? sum_a : sum_b) += value;
     }
-    const double want = n < 2 ? 0.0 : 0.5 * (even / ((n + 1) / 2) - odd / (n / 2));
+    const double n_a = (n + 1) / 2, n_b = n / 2;
+    const double want = n < 2 ? 0.0 : std::sqrt(n_a * n_b) / n * (sum_a / n_a - sum_b / n_b);
     EXPECT_NEAR(got, want, 1e-6) << "pixel " << pixel;
   }
 }

@@ -58,26 +58,31 @@ struct HardCase {
 // reference's noise alone. The two cases that were wrong (thin wall, flipped wall) have
 // their own tests below, held to what is right. The mean bounds beyond 1% are
 // regression bounds too (about 1.5x the measured |ratio - 1|, in the comments): biases
-// of the estimates that the accuracy work has to remove.
+// of the estimates that the accuracy work has to remove, or the render's own noise where
+// seeds 1 to 4 spread that far. Where a figure has "px" after it, it is from before the
+// anti-aliased pixels' samples became two independent halves (selective_aa.h): e.g.
+// 0.00044 px 0.00026 is what the total measured before and after that.
 const HardCase kCases[] = {
-    {"flush-light", {{kTotal, 0.0007}}},  // 0.00044 (0.00081): the light in the ceiling's plane
-    // 0.00043: the light laid on the whole ceiling, in its plane. Indirect relMSE 0.0090
+    // 0.00044 px 0.00026 (0.00081): the light in the ceiling's plane
+    {"flush-light", {{kTotal, 0.0004}}},
+    // 0.00043 px 0.00027: the light laid on the whole ceiling, in its plane. Indirect relMSE 0.0090
     // and mean +1.9% while the G-buffer gave the ceiling the ties in the light's pixels
     // (their gather points added its light), +1.0% while the gather's rays did (floor
     // points saw the ceiling's light there); now 0.00043 and +0.0%.
-    {"coplanar-light", {{kTotal, 0.00065}}},
-    {"coplanar-quads",
-     {{kTotal, 0.0009}}},  // 0.00061 (0.0025 while the density estimate counted the quads'
-                           // area on top of the floor's: indirect -4.3..-6.6%, now +0.3..+0.6%)
-    {"tiny-light",
-     {{RG_TERM_DIRECT, 0.0007}, {RG_TERM_INDIRECT, 0.0008}},  // 0.00045 (0.0020), 0.00054
-                                                              // (0.00084): a 1 mm^2 light
-     {},
-     true},
-    {"subpixel-light",
-     {{kTotal, 0.002}},            // 0.0016 (0.0047; direct 0.0012, was 0.0062: the light's
-                                   // grazing near field)
-     {{RG_TERM_CAUSTIC, 0.033}}},  // -1.1..-2.2% (-3.0..-4.1% against the 131072-spp reference)
+    {"coplanar-light", {{kTotal, 0.0004}}},
+    // 0.00059 px 0.00049 (0.0025 while the density estimate counted the quads' area on
+    // top of the floor's: indirect -4.3..-6.6%, now +0.3..+0.6%)
+    {"coplanar-quads", {{kTotal, 0.00075}}},
+    // A 1 mm^2 light: direct 0.00045 px 0.00056 (0.0020; seeds 1..3 0.00050..0.00056, its
+    // hard shadows' edge pixels, where one well-spread run of 9 had missed less than two
+    // independent halves do), indirect 0.00054 px 0.00048 (0.00084)
+    {"tiny-light", {{RG_TERM_DIRECT, 0.00085}, {RG_TERM_INDIRECT, 0.0008}}, {}, true},
+    // 0.0016 px 0.0014 (0.0047; direct 0.0012 px 0.00091, was 0.0062: the light's grazing
+    // near field). Caustic -1.1..-2.2% (-3.0..-4.1% against the 131072-spp reference);
+    // direct +0.5..+1.7% over seeds 1..4 (+0.15..+0.9% px, seed-independent then): the
+    // pixels next to the light, where its 1/r^2 peak makes the once-sampled pixels' centres
+    // read +1.0% and the anti-aliased ones' samples scatter.
+    {"subpixel-light", {{kTotal, 0.002}}, {{RG_TERM_CAUSTIC, 0.033}, {RG_TERM_DIRECT, 0.026}}},
     {"large-light",
      {{kTotal, 0.0008}},           // 0.00050 (0.0153; direct 0.00081, was 0.052: 64
                                    // points of a ceiling-sized light, now only its shadows)
@@ -92,23 +97,30 @@ const HardCase kCases[] = {
     // -0.4..-0.6% (-0.7..-1.0% while the gather's rays started a texel off the surface:
     // final_gather.cpp); caustic -0.8% (-0.2..0% at k 128: the wider estimate's blur).
     {"nested-glass", {{kTotal, 0.002}}},
-    {"camera-in-glass", {{kTotal, 0.0009}}},  // 0.00061 (0.0017)
-    {"mirror-mirror", {{kTotal, 0.0017}}},    // 0.0011 (0.0034): chains cut at depth 16 or
-                                              // weight 1e-3
+    // 0.00061 px 0.00043 (0.0017). Every pixel is seen through the glass and anti-aliased;
+    // the caustic's mean is +1.0..+2.7% over seeds 1..4 (-0.7..+1.9% px).
+    {"camera-in-glass", {{kTotal, 0.00065}}, {{RG_TERM_CAUSTIC, 0.04}}},
+    {"mirror-mirror", {{kTotal, 0.0017}}},  // 0.0011 (0.0034): chains cut at depth 16 or
+                                            // weight 1e-3
     // 0.00088 (0.0013): zero-area, needle, duplicate, non-manifold. It was 0.00072 while
     // the gather's rays started a texel off the surface, which hid part of the fin's
     // 120-degree apex: the pixels along it read 0.31 against the reference's 0.16..0.24
     // (0.27 then, 0.25 at gather res 512). Indirect mean +0.1..+0.3% (+0.6..+1.0% then,
-    // -2.0..-3.0% while its duplicate triangles' area was counted twice).
-    {"degenerate", {{kTotal, 0.0011}}},
+    // -2.0..-3.0% while its duplicate triangles' area was counted twice). 0.00083 px:
+    // its indirect error (0.00082) is mostly that bias, along one column of pixels
+    // (x = 39, y = 40..54: 0.14 against 0.07), which the error estimate does not see: its
+    // total is 0.48 of the true (0.72 px, while the pixel samples' halves overstated their
+    // noise).
+    {"degenerate", {{kTotal, 0.0011}}, {}, false, 2.6, true},
     // The three cases of issue 15 item 5, added at what they measured (nothing tuned to
-    // them). The error estimate overstates the pixel samples' noise on two of them: their
-    // anti-aliased pixels are mostly corners and silhouettes against walls, where the
-    // halves of a pixel's 9 samples differ by far more than the 9 miss by (README).
-    // 0.00045: a partition meeting floor, ceiling and back wall at T-junctions; indirect
-    // mean +0.1..+0.6%, no leak. Direct estimate 2.6 times its true relMSE (the pixel
-    // samples': 2e-5 with AA off).
-    {"t-junction", {{kTotal, 0.0007}}, {}, false, 3.3, true},
+    // them). The error estimate overstated the pixel samples' noise on two of them (px:
+    // t-junction's direct estimate 2.6 times its true relMSE, wide-strip's total 3.4 and
+    // direct 6.8 times): the even and odd ranks of one run of 9 samples lie in a pixel's
+    // upper and lower halves, so along a horizontal edge they differed by far more than
+    // the 9 missed by (selective_aa.h). Now within 1.1x and 1.3x.
+    // 0.00045 px 0.00044: a partition meeting floor, ceiling and back wall at
+    // T-junctions; indirect mean +0.1..+0.6%, no leak.
+    {"t-junction", {{kTotal, 0.0007}}},
     // 0.0016: the room lit through a glass pane (0.0026, above the goal, at caustic k
     // 128: its caustic 0.0038 was the k-NN estimate's noise, 0.0020 from 512 photons)
     // and emitted 0.00047 (the light seen through the pane's 1 cm front face, narrower than a
@@ -116,9 +128,10 @@ const HardCase kCases[] = {
     // there were uniform over the pixel, gather_points.h; the terms are not judged). The direct
     // light that passes the pane's edges is 3.5..7% low (the mean bound: 1.5x that).
     {"glass-pane", {{kTotal, 0.002}}, {{RG_TERM_DIRECT, 0.105}}, false, 2.0, false},
-    // 0.00016: a 128 x 16 image at 110 degrees across. Total estimate 3.4 and direct 6.8
-    // times the true relMSE (the pixel samples': 3e-8 with AA off).
-    {"wide-strip", {{kTotal, 0.00025}}, {}, false, 8.5, true},
+    // 0.00017 px 0.00023: a 128 x 16 image at 110 degrees across; its direct 0.000079 px
+    // 0.00017 along one long horizontal edge, where the one run of 9 happened to miss
+    // little.
+    {"wide-strip", {{kTotal, 0.00035}}},
 };
 
 // For gtest's test names and messages: the scene, not the struct's bytes.

@@ -32,11 +32,9 @@ double seconds_since(Clock::time_point t0) {
 
 // The camera samples and the first surface each one sees.
 struct Primary {
-  // The passes' sub-pixel positions and, after them in the same sequence, the extra
-  // samples of the pixels that alias: together a well-spread set in those pixels.
-  std::vector<float> jitter, extra_jitter;
+  std::vector<float> jitter;            // the G-buffer passes' sub-pixel positions
   std::vector<RgPrimaryHit> hits;       // per camera sample
-  std::vector<RgCameraSample> samples;  // the G-buffer's texels, then the extra ones
+  std::vector<RgCameraSample> samples;  // the G-buffer's texels, then the traced ones
   std::vector<std::uint8_t> aa_mask;
   double device_seconds = 0.0;
 };
@@ -54,17 +52,11 @@ PhotonStageSettings photon_settings(const RenderOptions& o, const vk::Context& v
   return s;
 }
 
-// G-buffer: one pass a sub-pixel position. With one pass, the sequence starts at the
-// pixel centre: every pixel that gets no AA samples has it as its only sample, and at
-// one seeded offset shared by the whole image its error would not average out over the
-// pixels (a term's image mean moved by up to 1.6% with the seed at 64x64). The AA
-// samples follow in the same Kronecker sequence, as well spread from any start.
+// G-buffer: one pass a sub-pixel position (pass_jitter).
 Primary gbuffer_stage(vk::Context& vk, const vk::SceneGeometry& geometry, const Scene& scene, int w,
                       int h, const RenderOptions& o) {
   Primary p;
-  const std::vector<float> all = pixel_jitter(o.spp + o.aa.extra, o.seed, o.spp == 1);
-  p.jitter.assign(all.begin(), all.begin() + 2 * o.spp);
-  p.extra_jitter.assign(all.begin() + 2 * o.spp, all.end());
+  p.jitter = pass_jitter(o.spp, o.seed);
   GBufferPass gbuf(vk, geometry);
   const RgCamera cam = make_camera(scene.camera, w, h);
   p.hits.reserve(static_cast<std::size_t>(w) * h * o.spp);
@@ -76,19 +68,29 @@ Primary gbuffer_stage(vk::Context& vk, const vk::SceneGeometry& geometry, const 
   return p;
 }
 
-// Selective AA: the pixels the first pass shows aliasing get extra samples, whose first
-// hits come from OpenCL primary rays.
+// Selective AA: the pixels the first pass shows aliasing get extra samples, and all
+// their samples are traced as OpenCL primary rays (camera_samples); the G-buffer's hits
+// are kept for the other pixels.
 double aa_stage(const ClContext& cl, const ClScene& cs, const Scene& scene, int w, int h,
                 const RenderOptions& o, Primary& p) {
+  const std::size_t pixels = static_cast<std::size_t>(w) * h;
   p.aa_mask = discontinuity_mask(
-      scene, std::vector<RgPrimaryHit>(p.hits.begin(), p.hits.begin() + std::ptrdiff_t(w) * h), w,
+      scene, std::vector<RgPrimaryHit>(p.hits.begin(), p.hits.begin() + std::ptrdiff_t(pixels)), w,
       h, o.aa);
-  p.samples = camera_samples(p.jitter, p.extra_jitter, p.aa_mask, w, h);
-  const std::vector<RgCameraSample> extra(p.samples.begin() + std::ptrdiff_t(p.hits.size()),
-                                          p.samples.end());
+  std::size_t kept = 0;
+  p.samples = camera_samples(p.jitter, o.aa.extra, p.aa_mask, w, h, o.seed, kept);
+  if (kept == p.hits.size()) return 0.0;  // no pixel traced
+  std::vector<RgPrimaryHit> hits;
+  hits.reserve(p.samples.size());
+  for (std::size_t i = 0; i < p.hits.size(); ++i)
+    if (o.aa.extra == 0 || !p.aa_mask[i % pixels]) hits.push_back(p.hits[i]);
+  if (hits.size() != kept) throw Error("internal error: the G-buffer's samples miscounted");
+  const std::vector<RgCameraSample> traced(p.samples.begin() + std::ptrdiff_t(kept),
+                                           p.samples.end());
   double seconds = 0.0;
-  const std::vector<RgPrimaryHit> hits = primary_hits(cl, cs, scene, extra, w, h, &seconds);
-  p.hits.insert(p.hits.end(), hits.begin(), hits.end());
+  const std::vector<RgPrimaryHit> t = primary_hits(cl, cs, scene, traced, w, h, &seconds);
+  hits.insert(hits.end(), t.begin(), t.end());
+  p.hits = std::move(hits);
   return seconds;
 }
 

@@ -14,12 +14,13 @@
 namespace rg {
 namespace {
 
-// 2^p - 1 (render_error.h): p = 1.5 for the stratified sets, p = 1 for the photons.
+// 2^p - 1 (render_error.h): p = 1.5 for the stages' stratified sets; 1 for the photons
+// and for the pixel samples, whose halves are independent.
 const double kStratified = std::pow(2.0, 1.5) - 1.0;
 constexpr double kIndependent = 1.0;
 
 double stratification(bool stages, std::size_t term) {
-  return stages && term == RG_TERM_CAUSTIC ? kIndependent : kStratified;
+  return stages && term != RG_TERM_CAUSTIC ? kStratified : kIndependent;
 }
 
 // The mean of weights[i] * (sum over the images of d[i] / sqrt(c))^2 over the pixels and
@@ -75,9 +76,8 @@ std::vector<float> pixel_half_factors(const std::vector<RgCameraSample>& samples
   for (std::size_t s = 0; s < samples.size(); ++s) {
     const rg_u32 n = count[static_cast<std::size_t>(samples[s].pixel)];
     if (n < 2) continue;
-    const float f = rank[s] % 2 == 0
-                        ? 0.5f * static_cast<float>(n) / static_cast<float>((n + 1) / 2)
-                        : -0.5f * static_cast<float>(n) / static_cast<float>(n / 2);
+    const float n_a = static_cast<float>((n + 1) / 2), n_b = static_cast<float>(n / 2);
+    const float f = rank[s] < (n + 1) / 2 ? std::sqrt(n_b / n_a) : -std::sqrt(n_a / n_b);
     const std::size_t end = s + 1 < samples.size() ? first_point[s + 1] : num_points;
     for (std::size_t i = first_point[s]; i < end; ++i) out[i] = f;
   }

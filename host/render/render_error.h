@@ -1,34 +1,41 @@
 // The render's estimate of its own error, without a reference. Two sources of error are
-// split into halves, and for each the render keeps, per term, an image D of half the
-// difference of the two halves' estimates:
+// split into halves, and for each the render keeps, per term, an image D of (about) half
+// the difference of the two halves' estimates:
 //  - the stages: each stage's estimate at a gather point sums its samples (light samples,
 //    gather directions, photons by path), and those of even and of odd index are the
 //    halves, each a well-spread set of its own; the stage returns its D per point and the
 //    render splats it like the values. The terms' streams are independent, so the total's
 //    D is the sum of the terms';
-//  - the pixel samples: in a pixel with two or more camera samples (selective AA, or
-//    --spp), those of even and of odd rank (each a run of one Kronecker sequence). Shared
-//    by all terms, so for the total too their D's add first.
+//  - the pixel samples: in a pixel of n >= 2 camera samples (selective AA, or --spp),
+//    its first n_A = ceil(n/2) and the other n_B, two runs of the R2 sequence from
+//    independent random starts (camera_samples, selective_aa.h); D is sqrt(n_A n_B) / n
+//    times the difference of the halves' means, whose E[D^2] is the pixel's variance for
+//    independent halves whose variance goes as 1 / their count. Shared by all terms, so
+//    for the total too their D's add first.
 //
-// The variance V(N) of an estimate of N samples is not E[D^2] here, as it would be for
-// independent halves: the halves of one stratified set interleave. For halves of equal
-// variance, V(N) = V(N/2) - E[D^2] exactly; where V falls as N^-p, that is V(N) = E[D^2]
-// / (2^p - 1). p is 1 for independent samples and about 2 for well-stratified ones with
-// edges (the shadows, silhouettes and caustics that carry our error); measured on the
-// Cornell box by halving each budget, the light samples give 1.0 to 1.5 and the gather
-// directions 1.1 to 1.8 (render_error.cpp). So the estimate takes p = 1.5, off by at most
-// a factor 1.8 either way for any p in [1, 2]. The photons are the exception, p = 1: a
-// k-NN estimate's noise is set by its k, not by the photon count (on cornell-caustics the
-// caustic term's mean weighted D^2 moves by under 1.2% from 250k to 4M caustic photons,
-// while the other budgets' falls as N^-p), and its halves are
-// two thinnings of the photons in its ball, independent for a Poisson process. (Measuring
-// p per render from quarters did not work: a spherical Fibonacci set's every fourth point
-// is no longer well spread, so its quarters' differences overstate p.)
+// For the stages the variance V(N) of an estimate of N samples is not E[D^2], as it is
+// for the pixels' independent halves: the halves of one stratified set interleave. For
+// halves of equal variance, V(N) = V(N/2) - E[D^2] exactly; where V falls as N^-p, that is
+// V(N) = E[D^2] / (2^p - 1). p is 1 for independent samples and about 2 for
+// well-stratified ones with edges (the shadows, silhouettes and caustics that carry our
+// error); measured on the Cornell box by halving each budget, the light samples give 1.0
+// to 1.5 and the gather directions 1.1 to 1.8 (render_error.cpp). So the estimate takes
+// p = 1.5, off by at most a factor 1.8 either way for any p in [1, 2]. The photons are the
+// exception, p = 1: a k-NN estimate's noise is set by its k, not by the photon count (on
+// cornell-caustics the caustic term's mean weighted D^2 moves by under 1.2% from 250k to
+// 4M caustic photons, while the other budgets' falls as N^-p), and its halves are two
+// thinnings of the photons in its ball, independent for a Poisson process. (Measuring p
+// per render from quarters did not work: a spherical Fibonacci set's every fourth point
+// is no longer well spread, so its quarters' differences overstate p.) The pixel samples
+// were one run of the sequence, split by even and odd rank, until the even ranks of 9
+// were found all in the pixel's upper half and the odd ones in its lower half: along a
+// horizontal edge their difference overstated the error 7-fold (selective_aa.h).
 //
-// Each source's relMSE is then the mean of D^2 / (2^p - 1), weighted as relmse()
-// weighs (metrics.h, with the render's own value in place of the reference's), and the
-// sources' relMSEs add. It sees noise only: the density estimates' blur, the bias of the
-// lattice, and the error of pixels sampled once (edges the AA mask misses) are not in it.
+// Each source's relMSE is then the mean of D^2 / (2^p - 1) (p = 1 for the pixels),
+// weighted as relmse() weighs (metrics.h, with the render's own value in place of the
+// reference's), and the sources' relMSEs add. It sees noise only: the density estimates'
+// blur, the bias of the lattice, and the error of pixels sampled once (edges the AA mask
+// misses) are not in it.
 #pragma once
 
 #include <array>
@@ -60,8 +67,9 @@ ErrorEstimate estimate_error(const TermImages& terms, const Image& total, const 
 
 // Per gather point, the factor that turns its share of its pixel into its share of the
 // pixel samples' D, for a pixel of n >= 2 samples (in the order of `samples`) of which
-// n_A have even rank and n_B odd: +n / (2 n_A) for even rank, -n / (2 n_B) for odd; 0 in
-// a pixel of one sample. first_point: per sample, its first gather point (GatherSet).
+// the first n_A = ceil(n/2) are one half and the other n_B the other: +sqrt(n_B / n_A)
+// in the first, -sqrt(n_A / n_B) in the second; 0 in a pixel of one sample.
+// first_point: per sample, its first gather point (GatherSet).
 std::vector<float> pixel_half_factors(const std::vector<RgCameraSample>& samples,
                                       const std::vector<rg_u32>& first_point,
                                       std::size_t num_points, std::size_t num_pixels);

@@ -8,23 +8,17 @@
 
 #include "host/base/error.h"
 #include "host/stages/primary/image_plane.h"
+#include "host/stages/primary/r2_sequence.h"
 
 namespace rg {
 
-std::vector<float> pixel_jitter(unsigned spp, unsigned seed, bool centred) {
-  // R2 (Roberts 2018): the plastic number's powers give the best-spread 2D Kronecker
-  // sequence for any count.
-  const double a1 = 0.7548776662466927, a2 = 0.5698402909980532;
+std::vector<float> pixel_jitter(unsigned spp, unsigned seed) {
   std::mt19937_64 rng(0x5851f42d4c957f2dull ^ seed);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  centred = centred || spp == 1;
-  const double s1 = centred ? 0.5 : u01(rng), s2 = centred ? 0.5 : u01(rng);
-  std::vector<float> j(2 * static_cast<std::size_t>(spp));
-  for (unsigned i = 0; i < spp; ++i) {
-    double x = s1 + a1 * i, y = s2 + a2 * i;
-    j[2 * i] = static_cast<float>(x - std::floor(x));
-    j[2 * i + 1] = static_cast<float>(y - std::floor(y));
-  }
+  const double s1 = u01(rng), s2 = u01(rng);
+  std::vector<float> j;
+  j.reserve(2 * static_cast<std::size_t>(spp));
+  append_r2_run(j, s1, s2, spp);
   return j;
 }
 

@@ -64,9 +64,8 @@ std::vector<RgPrimaryHit> primary_hits(const ClContext& cl, const ClScene& cs, c
                                        const std::vector<RgCameraSample>& samples, int width,
                                        int height, double* seconds = nullptr);
 
-// The sub-pixel offsets of spp passes: an R2 sequence (well spread for any count),
-// rotated by `seed`, or starting at the pixel centre with `centred` (and always when
-// spp is 1).
-std::vector<float> pixel_jitter(unsigned spp, unsigned seed, bool centred = false);
+// The sub-pixel offsets of the chains' spp emission samples: an R2 sequence (well spread
+// for any count), rotated by `seed`.
+std::vector<float> pixel_jitter(unsigned spp, unsigned seed);
 
 }  // namespace rg

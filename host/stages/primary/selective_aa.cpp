@@ -2,7 +2,11 @@
 #include "host/stages/primary/selective_aa.h"
 
 #include <cmath>
+#include <cstdint>
 #include <glm/glm.hpp>
+#include <utility>
+
+#include "host/stages/primary/r2_sequence.h"
 
 namespace rg {
 namespace {
@@ -71,25 +75,63 @@ std::vector<std::uint8_t> discontinuity_mask(const Scene& scene,
   return mask;
 }
 
-std::vector<RgCameraSample> camera_samples(const std::vector<float>& jitter,
-                                           const std::vector<float>& extra_jitter,
-                                           const std::vector<std::uint8_t>& mask, int w, int h) {
+namespace {
+
+// SplitMix64's finaliser: a well-mixed 64-bit hash.
+std::uint64_t mix(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+// Two uniform numbers in [0, 1) for the key.
+std::pair<double, double> uniform_pair(std::uint64_t key) {
+  const std::uint64_t h = mix(key), g = mix(h ^ 0x9e3779b97f4a7c15ull);
+  return {static_cast<double>(h >> 11) * 0x1.0p-53, static_cast<double>(g >> 11) * 0x1.0p-53};
+}
+
+// A pixel's n samples: two halves, each an R2 run from its own start.
+void append_halves(std::vector<float>& out, unsigned n, std::uint64_t key) {
+  for (unsigned half = 0; half < 2; ++half) {
+    const auto [s1, s2] = uniform_pair(mix(key) + half);
+    append_r2_run(out, s1, s2, half == 0 ? (n + 1) / 2 : n / 2);
+  }
+}
+
+}  // namespace
+
+std::vector<float> pass_jitter(unsigned passes, unsigned seed) {
+  std::vector<float> j;
+  if (passes == 1)
+    append_r2_run(j, 0.5, 0.5, 1);
+  else
+    append_halves(j, passes, 0x5851f42d4c957f2dull ^ seed);
+  return j;
+}
+
+std::vector<RgCameraSample> camera_samples(const std::vector<float>& jitter, unsigned extra,
+                                           const std::vector<std::uint8_t>& mask, int w, int h,
+                                           unsigned seed, std::size_t& gbuffer_samples) {
   const std::size_t pixels = static_cast<std::size_t>(w) * h;
-  const std::size_t passes = jitter.size() / 2, extra = extra_jitter.size() / 2;
+  const unsigned passes = static_cast<unsigned>(jitter.size() / 2);
+  auto more = [&](std::size_t p) { return extra > 0 && mask[p] != 0; };
   std::vector<RgCameraSample> out;
   out.reserve(pixels * passes);
-  for (std::size_t s = 0; s < passes; ++s)
-    for (std::size_t p = 0; p < pixels; ++p) {
-      const bool more = extra > 0 && mask[p];
-      out.push_back({static_cast<rg_i32>(p), jitter[2 * s], jitter[2 * s + 1],
-                     1.0f / static_cast<float>(more ? passes + extra : passes)});
-    }
-  if (extra == 0) return out;
-  const float wt = 1.0f / static_cast<float>(passes + extra);
+  for (unsigned s = 0; s < passes; ++s)
+    for (std::size_t p = 0; p < pixels; ++p)
+      if (!more(p))
+        out.push_back({static_cast<rg_i32>(p), jitter[2 * s], jitter[2 * s + 1],
+                       1.0f / static_cast<float>(passes)});
+  gbuffer_samples = out.size();
+  const unsigned n = passes + extra;
+  const float wt = 1.0f / static_cast<float>(n);
+  std::vector<float> j;
   for (std::size_t p = 0; p < pixels; ++p) {
-    if (!mask[p]) continue;
-    for (std::size_t k = 0; k < extra; ++k)
-      out.push_back({static_cast<rg_i32>(p), extra_jitter[2 * k], extra_jitter[2 * k + 1], wt});
+    if (!more(p)) continue;
+    j.clear();
+    append_halves(j, n, mix(0x243f6a8885a308d3ull ^ seed) + p);
+    for (unsigned k = 0; k < n; ++k)
+      out.push_back({static_cast<rg_i32>(p), j[2 * k], j[2 * k + 1], wt});
   }
   return out;
 }
