@@ -287,18 +287,27 @@ TEST(FinalGather, FurnaceGivesAlbedoTimesIrradiance) {
 // of the offset (a texel) plus 4e-7 of x's largest coordinate (about 3 float steps).
 CpuHit gather_cast(const std::vector<RgTriangle>& tris, D3 x, D3 n, D3 w, double offset) {
   CpuHit best;
+  bool best_back = false;
   for (std::size_t i = 0; i < tris.size(); ++i) {
     const RgTriangle& t = tris[i];
     const std::optional<CpuHit> h = ray_triangle(t, x, w);
-    if (!h || !(h->t > 0.0) || (best.t >= 0.0 && h->t >= best.t)) continue;
+    if (!h || !(h->t > 0.0)) continue;
     const D3 v0 = d3(t.v0), nt = cross(sub(d3(t.v1), v0), sub(d3(t.v2), v0));
+    // At a tie (within 1e-5) a front face beats a back face (gather_resolve.comp's
+    // beats(): a two-sided surface of two triangles wound opposite ways), else the first.
+    const bool back = dot(nt, w) > 0.0;
+    if (best.t >= 0.0) {
+      const bool tie = std::abs(h->t - best.t) <= 1e-5 * std::max(h->t, best.t);
+      if (tie ? !(best_back && !back) : h->t >= best.t) continue;
+    }
     const double len = std::sqrt(dot(nt, nt));
     const double mag = std::max({std::abs(x[0]), std::abs(x[1]), std::abs(x[2])});
     if (std::abs(dot(nt, sub(x, v0))) <= (1e-4 * offset + 4e-7 * mag) * len &&
         std::abs(dot(nt, n)) >= (1.0 - 1e-5) * len * std::sqrt(dot(n, n)))
       continue;
-    if (dot(nt, w) > 0.0 && h->t < offset) continue;
+    if (back && h->t < offset) continue;
     best = {static_cast<int>(i), h->t, h->b1, h->b2};
+    best_back = back;
   }
   return best;
 }
@@ -463,6 +472,75 @@ TEST(FinalGather, InverseDistancesMatchCpuRayCastOnCornellBox) {
     EXPECT_GT(clean, pairs * 7 / 10);
     EXPECT_EQ(clean_bad, 0);
     EXPECT_LE(bad, pairs / 1000);  // measured 2 (44 as above)
+  }
+  EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
+}
+
+// (b''') A non-manifold fin (degenerate: three two-sided quads on one vertical edge, 120
+// degrees apart, each quad two triangles wound each way), from points on every face
+// within 0.5 mm .. 1.5 texels of the shared edge, one direction at a time against the
+// ray cast: all but 0.1% of the pairs must agree to 1e-3, both methods (measured: 2 of
+// 3072 off, a ray grazing one quad's plane 1 degree off it, from 4 mm beside the edge;
+// hardly any pair is clean as (b) means it, all points being by the edge). Two faults
+// were found here (the fin's pixels read twice the reference's indirect): a quad's plane
+// past the edge, behind the point's own plane, stood in as a wall across the room's open
+// front (3.6 times the irradiance 1.5 mm from the edge); and of a two-sided quad's
+// triangles met at one lambda the first in index order won, so half the quads showed
+// their unlit back.
+TEST(FinalGather, TwoSidedFinMatchesCpuRayCast) {
+  const SceneSetup s = setup_of(load_scene(test::source_path("scenes/hard/degenerate")));
+  const std::vector<RgTriangle>& tris = s.scene.triangles;
+  const IrradianceLattice lattice =
+      synthetic_lattice(tris, s.diffuse, 0.02f, [&](D3 p) { return smooth_field(p, 1.0); });
+  std::vector<RgGatherPoint> points;
+  for (double ang : {0.0, 120.0, 240.0}) {
+    const double a = ang * std::numbers::pi / 180.0;
+    const D3 along = {std::cos(a), 0.0, std::sin(a)}, n = {-std::sin(a), 0.0, std::cos(a)};
+    for (double d : {0.0005, 0.0015, 0.004, 0.01})
+      for (double y : {0.1, 0.3}) {
+        const D3 pos = add(D3{0.35, y, 0.4}, mul(along, d));
+        points.push_back(point_at(pos, n));
+        points.push_back(point_at(pos, mul(n, -1.0)));
+      }
+  }
+  const std::vector<GatherDirection> dirs = fibonacci_directions(128);
+  vk::Context ctx(vk::VkOptions{.device = "", .validation = true});
+  const vk::SceneGeometry geometry(ctx, tris);
+  for (GatherMethod method : {GatherMethod::lists, GatherMethod::peel}) {
+    FinalGather gather(ctx, geometry, shading_of(lattice, s.albedo),
+                       FinalGatherSettings{.method = method});
+    const double offset = gather.normal_offset();
+    int pairs = 0, bad = 0;
+    std::string first_off;
+    for (const GatherDirection& g : dirs) {
+      const std::vector<float> e = gather.irradiance(points, {g});
+      const D3 w = normalized(d3(g.dir));
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        const D3 n = d3(points[i].normal);
+        const double c = dot(n, w);
+        if (c <= 0.0) continue;
+        ++pairs;
+        const D3 o = d3(points[i].pos);
+        const CpuHit h = gather_cast(tris, o, n, w, offset);
+        double want = 0.0;
+        if (h.triangle >= 0) {
+          const RgTriangle& t = tris[static_cast<std::size_t>(h.triangle)];
+          const D3 nt = cross(sub(d3(t.v1), d3(t.v0)), sub(d3(t.v2), d3(t.v0)));
+          if (dot(nt, w) < 0.0)
+            want = 4.0 * c * s.albedo[3 * static_cast<std::size_t>(h.triangle)] *
+                   lattice.at(h.triangle, static_cast<float>(h.b1), static_cast<float>(h.b2)).x;
+        }
+        const double got = e[3 * i];
+        if (std::abs(got - want) <= 1e-3 * std::max(want, 1e-3)) continue;
+        if (++bad <= 5)
+          first_off += "\npoint " + std::to_string(i) + " dir (" + std::to_string(w[0]) + ", " +
+                       std::to_string(w[1]) + ", " + std::to_string(w[2]) + "): gather " +
+                       std::to_string(got) + ", ray cast " + std::to_string(want) + " (hit " +
+                       std::to_string(h.triangle) + ")";
+      }
+    }
+    std::printf("fin vs ray cast, %s: %d pairs, %d off\n", name_of(method), pairs, bad);
+    EXPECT_LE(bad, pairs / 1000) << name_of(method) << first_off;
   }
   EXPECT_EQ(ctx.validation_message_count(), 0u) << joined(ctx.validation_messages());
 }

@@ -102,16 +102,17 @@ const HardCase kCases[] = {
     {"camera-in-glass", {{kTotal, 0.00065}}, {{RG_TERM_CAUSTIC, 0.04}}},
     {"mirror-mirror", {{kTotal, 0.0017}}},  // 0.0011 (0.0034): chains cut at depth 16 or
                                             // weight 1e-3
-    // 0.00088 (0.0013): zero-area, needle, duplicate, non-manifold. It was 0.00072 while
-    // the gather's rays started a texel off the surface, which hid part of the fin's
-    // 120-degree apex: the pixels along it read 0.31 against the reference's 0.16..0.24
-    // (0.27 then, 0.25 at gather res 512). Indirect mean +0.1..+0.3% (+0.6..+1.0% then,
-    // -2.0..-3.0% while its duplicate triangles' area was counted twice). 0.00083 px:
-    // its indirect error (0.00082) is mostly that bias, along one column of pixels
-    // (x = 39, y = 40..54: 0.14 against 0.07), which the error estimate does not see: its
-    // total is 0.48 of the true (0.72 px, while the pixel samples' halves overstated their
-    // noise).
-    {"degenerate", {{kTotal, 0.0011}}, {}, false, 2.6, true},
+    // 0.00043 (0.0013; 0.00088, 0.00083 px): zero-area, needle, duplicate, non-manifold.
+    // The fin's pixels by its 120-degree apex read twice the reference's indirect (0.14
+    // against 0.07): from points of one quad by the apex, the final gather took the plane
+    // of the quad behind it as a wall across the room's open front, and the unlit back of
+    // a two-sided quad where its back triangle came first (gather_resolve.comp,
+    // FinalGather.TwoSidedFinMatchesCpuRayCast); indirect 0.00090 -> 0.00047, and the
+    // error estimate's total 0.48 -> 0.95 of the true. Before, 0.00072 while the gather's
+    // rays started a texel off the surface, which hid part of the apex. Indirect mean
+    // -0.3..0% (+0.1..+0.3% before; -2.0..-3.0% while its duplicate triangles' area was
+    // counted twice).
+    {"degenerate", {{kTotal, 0.00065}}},
     // The three cases of issue 15 item 5, added at what they measured (nothing tuned to
     // them). The error estimate overstated the pixel samples' noise on two of them (px:
     // t-junction's direct estimate 2.6 times its true relMSE, wide-strip's total 3.4 and

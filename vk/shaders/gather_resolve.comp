@@ -101,7 +101,8 @@ void texels_of(Frame f, vec3 p, out ivec2 t[4]) {
 }
 
 // Folds triangle t into the nearest-so-far (best, best_t = triangle + 1, bit 31 set when
-// the ray meets t's plane outside t, bit 30 when only within the tolerance below). The
+// the ray meets t's plane outside t, bit 30 when only within the tolerance below, bit 29
+// when it meets t from behind). The
 // ray meets t's plane at lambda along w; the hit is "inside" when the ray passes within
 // half a texel of t, across the ray (so shared edges belong to both triangles). An
 // inside hit beats any plane-only one, then the smaller lambda (see beats()), then the
@@ -112,15 +113,22 @@ void texels_of(Frame f, vec3 p, out ivec2 t[4]) {
 // across the ray lets its neighbours stand in for it.
 const uint kPlaneOnly = 0x80000000u;
 const uint kNear = 0x40000000u;
-const uint kFlags = kPlaneOnly | kNear;
+const uint kBack = 0x20000000u;
+const uint kFlags = kPlaneOnly | kNear | kBack;
 
 // Whether inside hit (la, ka) beats inside hit (lb, kb). Coplanar surfaces meet the ray
 // at the same lambda to rounding; there a hit truly inside its triangle beats one only
 // within the tolerance, so a ceiling running on past a thin wall (the same plane, a
-// millimetre away) does not lend its light to the other side. Otherwise the nearer.
+// millimetre away) does not lend its light to the other side. Then a front face beats a
+// back face there: a surface modelled two-sided as two triangles wound opposite ways
+// (degenerate's fin) shows its front, not the back that has no light, whichever
+// triangle comes first. Otherwise the nearer.
 bool beats(float la, uint ka, float lb, uint kb) {
   bool near_a = (ka & kNear) != 0u, near_b = (kb & kNear) != 0u;
-  if (near_a != near_b && abs(la - lb) <= 1e-5 * max(la, lb)) return near_b;
+  bool tie = abs(la - lb) <= 1e-5 * max(la, lb);
+  if (near_a != near_b && tie) return near_b;
+  bool back_a = (ka & kBack) != 0u, back_b = (kb & kBack) != 0u;
+  if (back_a != back_b && tie) return back_b;
   return la < lb || (la == lb && (ka & ~kFlags) < (kb & ~kFlags));
 }
 
@@ -132,6 +140,14 @@ bool beyond_open_edge(uint t, float b1, float b2, bool front) {
   uint closed = (shades[t].lattice.w >> (front ? 0u : 3u)) & 7u;
   return (1.0 - b1 - b2 < 0.0 && (closed & 1u) == 0u) || (b1 < 0.0 && (closed & 2u) == 0u) ||
          (b2 < 0.0 && (closed & 4u) == 0u);
+}
+
+// Whether t lies wholly behind or in the plane through p of normal nx, within
+// consider()'s tolerance for "in x's plane".
+bool behind_plane(uint t, vec3 p, vec3 nx, float mag) {
+  float tol = 1e-4 * pc.texel + 4e-7 * mag;
+  return dot(nx, tris[t].v0.xyz - p) <= tol && dot(nx, tris[t].v1.xyz - p) <= tol &&
+         dot(nx, tris[t].v2.xyz - p) <= tol;
 }
 
 void consider(uint t, vec3 p, vec3 nx, vec3 w, inout float best, inout uint best_t) {
@@ -208,10 +224,15 @@ void consider(uint t, vec3 p, vec3 nx, vec3 w, inout float best, inout uint best
   // behind it is the inside of the solid whose face x is on (x by a convex edge).
   if (!exact && dn > 0.0 && -side < pc.offset * ln) return;
   if (!exact && beyond_open_edge(t, b1, b2, side > 0.0)) return;
+  // Nor off a triangle wholly behind x's plane: x's rays meet its plane only in front,
+  // where it stands in for nothing x sees (degenerate's fin of three quads on one edge:
+  // from a point of one quad by the edge, the plane of the quad behind it read as a wall
+  // across the room's open front, and the points there 2.6..3.6 times their irradiance).
+  if (!exact && behind_plane(t, p, nx, mag)) return;
   // A spacing needs only what x sees: a plane met from behind outside its triangle is
   // a stand-in only at a concave corner of back faces (a wall wound the wrong way).
   if (pc.distances != 0u && !inside_t && dn > 0.0) return;
-  uint key = (t + 1u) | (inside_t ? (exact ? 0u : kNear) : kPlaneOnly);
+  uint key = (t + 1u) | (inside_t ? (exact ? 0u : kNear) : kPlaneOnly) | (dn > 0.0 ? kBack : 0u);
   bool better;
   if (best_t == 0u)
     better = true;

@@ -113,8 +113,8 @@ FinalGather::FinalGather(vk::Context& ctx, const vk::SceneGeometry& geometry,
   if (!ctx.enabled_features().fragmentStoresAndAtomics)
     throw Error("final gather: the Vulkan device has no fragmentStoresAndAtomics");
   const uint32_t num_tris = geometry.triangle_count();
-  // The resolve shader keeps two flags above the triangle index (gather_resolve.comp).
-  if (num_tris >= (1u << 30) - 1)
+  // The resolve shader keeps three flags above the triangle index (gather_resolve.comp).
+  if (num_tris >= (1u << 29) - 1)
     throw Error("final gather: " + std::to_string(num_tris) + " triangles are too many");
   batch_max_ = std::clamp<uint32_t>(settings.max_directions_per_batch, 1,
                                     std::min<uint32_t>(limits.maxImageArrayLayers, 1024));
