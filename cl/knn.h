@@ -159,21 +159,30 @@ inline uint photon_path(__global const RgPhoton* p) {
   return p->key / RG_PHOTON_MAX_STORES;
 }
 
-/* The summed power of every photon within sqrt(r2) that passes the tests above (slab
- * from the maximum radius, as knn_search), and how many there were: the fixed-radius
- * estimate, for counts beyond a private heap. `noise`: the sum's signed sum
- * (noise_halves.h). */
-inline float3 range_sum(__global const RgPhoton* ph, __global const RgKdBounds* bounds, uint num,
-                        float3 q, float3 n, float r2, float slab, const Star* star, float cone_k,
-                        int* count, float3* noise) {
-  /* cone_k > 0: each photon weighted by Jensen's cone filter, 1 - d / (cone_k r). */
-  const float cone_r = cone_k > 0.0f ? cone_k * sqrt(r2) : 0.0f;
+/* Up to this many radii at once (range_sums). */
+#define RG_RANGE_RADII 8
+
+/* For each of the nr radii sqrt(r2[j]) (ascending), the summed power of every photon
+ * within it that passes the tests above (slab from the maximum radius, as knn_search),
+ * and how many there were: fixed-radius estimates, for counts beyond a private heap, in
+ * one walk over the largest ball. cone_k > 0: each photon weighted by Jensen's cone
+ * filter, 1 - d / (cone_k r[j]). noise[j]: the sum's signed sum (noise_halves.h);
+ * var[j]: the sum of the squares of the photons' weighted powers (R + G + B), the
+ * Poisson variance of that sum. */
+inline void range_sums(__global const RgPhoton* ph, __global const RgKdBounds* bounds, uint num,
+                       float3 q, float3 n, const float* r2, int nr, float slab, const Star* star,
+                       float cone_k, float3* sum, float3* noise, float* var, int* count) {
+  float cone_r[RG_RANGE_RADII];
+  for (int j = 0; j < nr; ++j) {
+    cone_r[j] = cone_k > 0.0f ? cone_k * sqrt(r2[j]) : 0.0f;
+    sum[j] = noise[j] = (float3)(0.0f);
+    var[j] = 0.0f;
+    count[j] = 0;
+  }
+  const float r2_max = r2[nr - 1];
   int lo_s[RG_KD_STACK], hi_s[RG_KD_STACK];
   uint id_s[RG_KD_STACK];
   int sp = 1;
-  float3 sum = (float3)(0.0f);
-  *noise = (float3)(0.0f);
-  *count = 0;
   float3 blo, bhi;
   star_box(star, q, n, slab, &blo, &bhi);
   lo_s[0] = 0;
@@ -184,15 +193,24 @@ inline float3 range_sum(__global const RgPhoton* ph, __global const RgKdBounds* 
     int lo = lo_s[sp], hi = hi_s[sp];
     uint id = id_s[sp];
     while (lo < hi) {
-      if (node_out_of_reach(bounds, id, q, n, r2, blo, bhi)) break;
+      if (node_out_of_reach(bounds, id, q, n, r2_max, blo, bhi)) break;
       int mid = lo + (hi - lo) / 2;
       __global const RgPhoton* p = ph + mid;
       float3 d = vload3(0, p->pos) - q;
-      if (dot(d, d) < r2 && photon_accepted(p, d, n, slab, star)) {
-        const float w = cone_r > 0.0f ? 1.0f - length(d) / cone_r : 1.0f;
-        sum += w * vload3(0, p->power);
-        *noise += half_sign(photon_path(p), w * vload3(0, p->power));
-        ++*count;
+      const float d2 = dot(d, d);
+      if (d2 < r2_max && photon_accepted(p, d, n, slab, star)) {
+        const float3 power = vload3(0, p->power);
+        const uint path = photon_path(p);
+        const float dist = sqrt(d2);
+        for (int j = 0; j < nr; ++j) {
+          if (!(d2 < r2[j])) continue;
+          const float w = cone_r[j] > 0.0f ? 1.0f - dist / cone_r[j] : 1.0f;
+          sum[j] += w * power;
+          noise[j] += half_sign(path, w * power);
+          const float l = w * (power.x + power.y + power.z);
+          var[j] += l * l;
+          ++count[j];
+        }
       }
       int axis = p->axis;
       if (axis > 2) break;
@@ -203,7 +221,7 @@ inline float3 range_sum(__global const RgPhoton* ph, __global const RgKdBounds* 
       } else {
         nlo = mid + 1, nhi = hi, flo = lo, fhi = mid;
       }
-      if (delta * delta < r2 && flo < fhi && sp < RG_KD_STACK &&
+      if (delta * delta < r2_max && flo < fhi && sp < RG_KD_STACK &&
           far_side_in_box(delta, axis, p->pos[axis], blo, bhi)) {
         lo_s[sp] = flo;
         hi_s[sp] = fhi;
@@ -215,6 +233,15 @@ inline float3 range_sum(__global const RgPhoton* ph, __global const RgKdBounds* 
       id = child_id(id, !(delta < 0.0f));
     }
   }
+}
+
+/* range_sums at one radius. */
+inline float3 range_sum(__global const RgPhoton* ph, __global const RgKdBounds* bounds, uint num,
+                        float3 q, float3 n, float r2, float slab, const Star* star, float cone_k,
+                        int* count, float3* noise) {
+  float3 sum;
+  float var;
+  range_sums(ph, bounds, num, q, n, &r2, 1, slab, star, cone_k, &sum, noise, &var, count);
   return sum;
 }
 

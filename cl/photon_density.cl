@@ -50,11 +50,44 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
     /* Widen the k-NN radius to one expected to hold range_count photons (the count
      * grows as r^2 in a plane, an edge or a corner alike) and sum them all: a fixed
      * radius has no k-th-photon bias, and the noise falls as 1/sqrt(range_count). */
-    float w2 = r2 * (float)prm->range_count / (float)(k - 1);
-    if (prm->widen_cap > 0.0f) w2 = min(w2, max(r2, prm->widen_cap * prm->widen_cap));
-    r2 = min(w2, max_r2);
-    sum = range_sum(photons, bounds, prm->num_photons, q, n, r2, RG_SLAB_FRACTION * prm->max_radius,
-                    &star, prm->cone ? prm->cone_k : 0.0f, &used, &noise);
+    const float w2 = min(r2 * (float)prm->range_count / (float)(k - 1), max_r2);
+    /* With ici_gamma the radius is chosen per query (the intersection of confidence
+     * intervals, Katkovnik's ICI rule for kernel estimates) among radii from the k-NN
+     * one to the widened one, their discs' areas spaced by about 2x: the largest whose
+     * estimate's interval (the estimate +- gamma of its Poisson deviation) meets those of
+     * all smaller radii. Where the caustic is flat they agree and the widest is kept;
+     * across a sharp edge the widening's blur soon moves the estimate outside the
+     * narrower ones' intervals. */
+    float radii2[RG_RANGE_RADII];
+    int nr = 1;
+    if (prm->ici_gamma > 0.0f && w2 > r2)
+      nr = clamp((int)round(log2(w2 / r2)) + 1, 2, RG_RANGE_RADII);
+    for (int j = 0; j < nr; ++j)
+      radii2[j] = j == nr - 1 ? w2 : r2 * pow(w2 / r2, (float)j / (float)(nr - 1));
+    float3 sums[RG_RANGE_RADII], noises[RG_RANGE_RADII];
+    float vars[RG_RANGE_RADII];
+    int counts[RG_RANGE_RADII];
+    range_sums(photons, bounds, prm->num_photons, q, n, radii2, nr,
+               RG_SLAB_FRACTION * prm->max_radius, &star, prm->cone ? prm->cone_k : 0.0f, sums,
+               noises, vars, counts);
+    int pick = nr - 1;
+    if (nr > 1) {
+      float lo = -INFINITY, hi = INFINITY;
+      for (int j = 0; j < nr; ++j) {
+        const float a = star.blocked ? star_disc_area(&star, sqrt(radii2[j])) : RG_PI * radii2[j];
+        const float f = (sums[j].x + sums[j].y + sums[j].z) / a, d = sqrt(vars[j]) / a;
+        lo = fmax(lo, f - prm->ici_gamma * d);
+        hi = fmin(hi, f + prm->ici_gamma * d);
+        if (lo > hi) {
+          pick = j - 1;
+          break;
+        }
+      }
+    }
+    r2 = radii2[pick];
+    sum = sums[pick];
+    noise = noises[pick];
+    used = counts[pick];
     if (prm->cone) {
       const float norm = 1.0f - 2.0f / (3.0f * prm->cone_k);
       sum /= norm;

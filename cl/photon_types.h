@@ -94,7 +94,7 @@ typedef struct RgDensityParams {
   rg_u32 num_surface_tris; /* 0: divide by pi r^2 (no surfaces given) */
   rg_u32 num_occluders;    /* 0: no visibility star (every photon in the ball is seen) */
   float ray_epsilon;       /* the star's rays run this far above the surface */
-  float widen_cap;         /* > 0: range_count widens no farther than this (or r_k) */
+  float ici_gamma;         /* > 0: the radius chosen per query, up to range_count's (ICI) */
   rg_u32 pad0;
 } RgDensityParams;
 

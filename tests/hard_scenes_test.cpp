@@ -89,8 +89,8 @@ const HardCase kCases[] = {
      {{RG_TERM_DIRECT, 0.0125}}},  // -0.35..-0.82% (was -2.2..-3.4%)
     {"grazing-light", {{kTotal, 0.0017}}},  // 0.00115 (0.0032): 1 degree from edge-on, 1 mm
                                             // from the wall
-    // 0.00078 (0.0060; 0.0035 at caustic k 64, 0.0017 at k 128: its caustic estimate's
-    // noise, now from 512 photons: photon_settings.h)
+    // 0.00076 (0.0060; 0.0035 at caustic k 64, 0.0017 at k 128: its caustic estimate's
+    // noise, now from up to 1024 photons: photon_settings.h)
     {"tir-slab", {{kTotal, 0.0012}}},
     // 0.00181 (0.0082; 0.0023 at caustic k 64, 0.00197 at k 128); emitted 0.0014 from
     // the 64 chains a pixel through two glass spheres, caustic 0.0018. Indirect mean
@@ -100,8 +100,10 @@ const HardCase kCases[] = {
     // 0.00061 px 0.00043 (0.0017). Every pixel is seen through the glass and anti-aliased;
     // the caustic's mean is +1.0..+2.7% over seeds 1..4 (-0.7..+1.9% px).
     {"camera-in-glass", {{kTotal, 0.00065}}, {{RG_TERM_CAUSTIC, 0.04}}},
-    {"mirror-mirror", {{kTotal, 0.0017}}},  // 0.0011 (0.0034): chains cut at depth 16 or
-                                            // weight 1e-3
+    // 0.00068 (0.0034; 0.0011 while each caustic estimate widened to 512 photons up to two
+    // pixels' footprint, its caustic 0.0047, 0.0027 now): chains cut at depth 16 or weight
+    // 1e-3
+    {"mirror-mirror", {{kTotal, 0.001}}},
     // 0.00043 (0.0013; 0.00088, 0.00083 px): zero-area, needle, duplicate, non-manifold.
     // The fin's pixels by its 120-degree apex read twice the reference's indirect (0.14
     // against 0.07): from points of one quad by the apex, the final gather took the plane

@@ -185,5 +185,108 @@ TEST(Photons, ConeFilteredRangeEstimateEqualsBruteForce) {
   }
 }
 
+// The radius chosen per query (DensitySettings::ici_gamma, the caustics' default): the
+// kernel against a brute-force ICI over the same radii (from r_k to the widened radius,
+// nr = round(log2(area ratio)) + 1 of them, areas evenly spaced in log): each radius's
+// cone-filtered estimate of R + G + B with its Poisson deviation sqrt(sum of squared
+// weighted powers), over pi r^2; the largest radius whose interval (estimate +- gamma
+// deviations) meets those of all smaller ones. Queries whose choice is within 1e-3 of a
+// tie are skipped (float against double). The same photons as above: by the strip's
+// edges, where the widest estimate blurs the step in density (5000 to 55000 per unit
+// area), the chosen radii must be smaller and the estimates nearer the true density.
+TEST(Photons, RadiusChosenPerQueryMatchesBruteForceAndFollowsEdges) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<RgPhoton> photons(30000);
+  for (std::size_t i = 0; i < photons.size(); ++i) {
+    RgPhoton& p = photons[i];
+    p = {};
+    p.pos[0] = i % 3 == 0 ? 0.05f * u(rng) : u(rng);  // a third in a 10 cm strip
+    p.pos[2] = u(rng);
+    p.normal[1] = p.dir[1] = 1.0f;
+    for (float& w : p.power) w = 1.0f + 0.5f * u(rng);
+    p.key = static_cast<rg_u32>(i);
+  }
+  const std::vector<RgPhoton> plain = photons;
+  build_kd_tree(photons);
+  std::vector<RgQuery> queries;
+  for (int i = 0; i < 81; ++i) {
+    RgQuery q{};
+    q.normal[1] = 1.0f;
+    q.pos[0] = -0.4f + 0.01f * static_cast<float>(i);
+    q.pos[2] = 0.5f * u(rng);
+    queries.push_back(q);
+  }
+  DensitySettings d;
+  d.k = 128;
+  d.cone = true;
+  d.range_count = 1024;
+  d.max_radius = 0.3f;
+  d.ici_gamma = 2.0f;
+  ClContext cl;
+  const PhotonDensity density(cl, photons);
+  const DensityResult r = density.estimate(queries, d);
+  DensitySettings widest = d;
+  widest.ici_gamma = 0.0f;
+  const DensityResult rw = density.estimate(queries, widest);
+  const double pi = 3.14159265358979, norm = 1.0 - 2.0 / (3.0 * d.cone_k);
+  int judged = 0, near_edge = 0, smaller = 0;
+  double err_chosen = 0.0, err_widest = 0.0;
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    std::vector<double> dist;
+    for (const RgPhoton& p : plain)
+      dist.push_back(std::hypot(p.pos[0] - queries[i].pos[0], p.pos[2] - queries[i].pos[2]));
+    std::vector<double> sorted = dist;
+    std::nth_element(sorted.begin(), sorted.begin() + (d.k - 1), sorted.end());
+    const double r2 = sorted[d.k - 1] * sorted[d.k - 1];
+    const double w2 = std::min(r2 * d.range_count / (d.k - 1), double(d.max_radius) * d.max_radius);
+    const int nr = std::clamp(static_cast<int>(std::lround(std::log2(w2 / r2))) + 1, 2, 8);
+    std::vector<double> rad(static_cast<std::size_t>(nr)), est(rad.size());
+    double lo = -1e300, hi = 1e300, margin = 1e300;
+    int pick = nr - 1;
+    for (int j = 0; j < nr; ++j) {
+      const double a2 = j == nr - 1 ? w2 : r2 * std::pow(w2 / r2, double(j) / (nr - 1));
+      const double rj = std::sqrt(a2);
+      double f = 0.0, var = 0.0, red = 0.0;
+      for (std::size_t k = 0; k < plain.size(); ++k)
+        if (dist[k] < rj) {
+          const double w = 1.0 - dist[k] / (d.cone_k * rj);
+          const double l = w * (plain[k].power[0] + plain[k].power[1] + plain[k].power[2]);
+          f += l;
+          var += l * l;
+          red += w * plain[k].power[0];
+        }
+      rad[static_cast<std::size_t>(j)] = rj;
+      est[static_cast<std::size_t>(j)] = red / (pi * a2 * norm);
+      lo = std::max(lo, (f - d.ici_gamma * std::sqrt(var)) / (pi * a2));
+      hi = std::min(hi, (f + d.ici_gamma * std::sqrt(var)) / (pi * a2));
+      margin = std::min(margin, std::abs(hi - lo) / std::max(std::abs(hi), 1e-30));
+      if (lo > hi) {
+        pick = j - 1;
+        break;
+      }
+    }
+    const double truth = std::abs(queries[i].pos[0]) < 0.05f ? 55000.0 : 5000.0;
+    const double edge = std::abs(std::abs(queries[i].pos[0]) - 0.05);
+    if (edge > 0.005 && edge < 0.1) {
+      ++near_edge;
+      smaller += pick < nr - 1;
+      err_chosen += std::abs(r.irradiance[3 * i] - truth) / truth;
+      err_widest += std::abs(rw.irradiance[3 * i] - truth) / truth;
+    }
+    if (margin < 1e-3) continue;
+    ++judged;
+    EXPECT_NEAR(r.irradiance[3 * i] / est[static_cast<std::size_t>(pick)], 1.0, 2e-4)
+        << i << " (radius " << pick << " of " << nr << ")";
+  }
+  std::printf(
+      "%d of %zu queries judged; by the edges %d of %d chose a narrower radius, mean "
+      "|error| %.3f against %.3f at the widest\n",
+      judged, queries.size(), smaller, near_edge, err_chosen / near_edge, err_widest / near_edge);
+  EXPECT_GE(judged, 70);
+  EXPECT_GT(smaller, near_edge / 2);
+  EXPECT_LT(err_chosen, 0.75 * err_widest);
+}
+
 }  // namespace
 }  // namespace rg

@@ -30,7 +30,6 @@ StageRun run(const std::string& name) {
   ClContext cl;
   ClScene cs(cl, s.scene);
   PhotonStageSettings ps;  // the defaults: the counts planned from the scene
-  ps.caustic_widen_cap = caustic_widen_cap(s.scene, kRes);  // as the photons command
   PhotonStage st = run_photon_stage(cl, cs, s.scene, ps, 1);
   s.view = render_photon_view(cl, cs, s.scene, st, kRes, kRes, kSpp, 1);
   s.hits = first_diffuse_hits(cl, cs, s.scene, kRes, kRes, kSpp, 1, nullptr);

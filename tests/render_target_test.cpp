@@ -83,18 +83,19 @@ INSTANTIATE_TEST_SUITE_P(Scenes, RenderToTarget,
                          });
 
 // A target below what the budgets reach is reported as not met, after one render as far
-// as a round may go (render_target.cpp: kMaxStep). tir-slab's caustic estimate stays
-// above 1e-3 up to the default caustic photons (the k-NN estimate's noise is set by its
-// k there, render_error.h): 2e-4 is out of reach from the pilot on.
+// as a round may go (render_target.cpp: kMaxStep): from tir-slab's pilot that round's
+// estimate is 2.1e-4, its caustic 3.3e-4, so 1e-4 is out of reach. (It was 2e-4 while
+// the caustic estimate's noise was set by its k, 128 photons, render_error.h; widened to
+// up to 1024 the same round reaches 2.07e-4 and 2e-4 was met.)
 TEST(RenderToTarget, ATargetBelowTheFloorIsNotMet) {
   const std::string dir = test::source_path("scenes/hard/tir-slab");
-  const TargetRender r = render_checked(dir, 64, {.error = 2e-4});
+  const TargetRender r = render_checked(dir, 64, {.error = 1e-4});
   EXPECT_FALSE(r.met);
-  EXPECT_GT(r.result.error_estimate.total, 1.15 * 2e-4);
+  EXPECT_GT(r.result.error_estimate.total, 1.15 * 1e-4);
   ASSERT_EQ(r.rounds.size(), 2u) << r.note;
   EXPECT_LT(r.rounds[1].estimate.total, r.rounds[0].estimate.total);
   EXPECT_NE(r.note.find("below what the budgets can reach"), std::string::npos) << r.note;
-  std::printf("tir-slab at 2e-4: %zu rounds, estimate %.3g: %s\n", r.rounds.size(),
+  std::printf("tir-slab at 1e-4: %zu rounds, estimate %.3g: %s\n", r.rounds.size(),
               r.result.error_estimate.total, r.note.c_str());
 }
 

@@ -59,7 +59,6 @@ int run_photons(const PhotonArgs& a, const Common& c) {
   const int h = a.height ? a.height : scene.settings.height;
   PhotonStageSettings ps = a.stage;
   ps.min_lattice_spacing = lattice_spacing_floor(scene, h);  // as the render's
-  ps.caustic_widen_cap = caustic_widen_cap(scene, h);
   const PhotonStage st = run_photon_stage(cl, cs, scene, ps, a.seed);
   const PhotonView v = render_photon_view(cl, cs, scene, st, w, h, a.spp, a.seed);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

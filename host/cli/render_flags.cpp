@@ -84,9 +84,9 @@ const std::vector<Flag<PhotonStageSettings>>& photon_flags() {
       number<S>("--caustic-k", "Neighbours for caustics", RG_FIELD(S, k_caustic),
                 CLI::Range(1u, unsigned(RG_KNN_MAX)), std::optional<unsigned>{}),
       number<S>("--caustic-count",
-                "Photons per caustic estimate; above --caustic-k the k-NN radius widens to a "
-                "fixed one expected to hold this many, but no farther than two pixels' "
-                "footprint (less noise, more blur; 0: plain k-NN)",
+                "Photons per caustic estimate at most; above --caustic-k each estimate's k-NN "
+                "radius widens toward one expected to hold this many, as far as its estimate "
+                "stays within the narrower radii's noise (0: plain k-NN)",
                 RG_FIELD(S, caustic_count), CLI::Range(0u, 1u << 24), std::optional<unsigned>{}),
       number<S>("--irradiance-spacing",
                 "Spacing of the irradiance samples on the model, in scene units (default: from "

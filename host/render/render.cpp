@@ -41,14 +41,12 @@ struct Primary {
 
 // The photon stage's settings as the render runs it: the lattice the final gather reads
 // must fit one storage buffer of the Vulkan device (RGB floats), and need be no finer
-// than the image's pixels (lattice_spacing_floor); the caustic estimate widens no
-// farther than two pixels' footprint (caustic_widen_cap).
+// than the image's pixels (lattice_spacing_floor).
 PhotonStageSettings photon_settings(const RenderOptions& o, const vk::Context& vk,
                                     const Scene& scene, int height) {
   PhotonStageSettings s = o.photons;
   s.max_lattice_samples = vk.properties().limits.maxStorageBufferRange / (3 * sizeof(float));
   s.min_lattice_spacing = lattice_spacing_floor(scene, height);
-  s.caustic_widen_cap = caustic_widen_cap(scene, height);
   return s;
 }
 

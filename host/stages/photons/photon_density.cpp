@@ -28,7 +28,7 @@ RgDensityParams params(std::size_t queries, std::size_t photons, std::size_t sur
   p.max_radius = s.max_radius;
   p.cone_k = s.cone_k;
   p.range_count = s.range_count;
-  p.widen_cap = s.widen_cap;
+  p.ici_gamma = s.ici_gamma;
   p.num_surface_tris = static_cast<rg_u32>(surfaces);
   p.num_occluders = static_cast<rg_u32>(occluders);
   p.ray_epsilon = ray_epsilon;

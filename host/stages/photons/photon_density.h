@@ -44,8 +44,11 @@ struct DensitySettings {
   // sums them all, with the box or the cone filter (less noise, more blur); k or less:
   // plain k-NN.
   unsigned range_count = 0;
-  // > 0: the widened radius goes no farther than this, or the k-NN radius if larger.
-  float widen_cap = 0.0f;
+  // > 0: each query's radius chosen among the k-NN radius, the widened one and radii
+  // between (their discs' areas about 2x apart), by the intersection of confidence
+  // intervals of this many standard deviations (cl/photon_density.cl); 0: the widened
+  // radius.
+  float ici_gamma = 0.0f;
 };
 
 struct DensityResult {

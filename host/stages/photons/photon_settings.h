@@ -22,14 +22,18 @@ struct PhotonStageSettings {
   // relMSE stayed at 0.0046 with 4x the photons and fell to 0.0022 at 128; every scene
   // with a caustic was better at 128 (cornell-caustics' caustic 4.1e-4 -> 3.0e-4).
   unsigned k_caustic = 128;
-  // > k_caustic: the k-NN radius widens to a fixed one expected to hold this many
-  // (cone-filtered), less noise for more blur ...
-  unsigned caustic_count = 512;
-  // ... but no farther than this (the render: two pixels' footprint,
-  // caustic_widen_cap in photon_stage.h), or the k-NN radius if larger. 0: not widened
-  // (the stage alone does not know the pixels; uncapped, cornell-caustics' sharp caustic
-  // at 256x256 blurred to twice its error).
-  float caustic_widen_cap = 0.0f;
+  // > k_caustic: each estimate may widen its k-NN radius as far as one expected to hold
+  // this many photons (cone-filtered: less noise for more blur) ...
+  unsigned caustic_count = 1024;
+  // ... as far as its estimate stays within this many standard deviations of the
+  // narrower radii's (the intersection of confidence intervals, cl/photon_density.cl): a
+  // flat caustic takes the widest, a sharp one stops where the blur shows. 0: always the
+  // widest. Widened to 512 photons without it, cornell-caustics' sharp caustic at 256x256
+  // blurred to twice its error (caustic relMSE 3.0e-4 -> 5.9e-4) and was held at 3.0e-4
+  // only by capping the radius at two pixels' footprint, which kept the gain from
+  // mirror-mirror (caustic 0.0047); with the rule, 2.65e-4 and 0.0027. From 1.5 to 3
+  // standard deviations, the caustic errors moved by under 3%.
+  float caustic_ici_gamma = 2.0f;
   float max_radius_global = 0.0f;   // 0: 5% of the scene's diagonal
   float max_radius_caustic = 0.0f;  // 0: 2% of the scene's diagonal
   float lattice_spacing = 0.0f;     // 0: from the photon count ...

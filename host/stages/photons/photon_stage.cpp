@@ -23,9 +23,8 @@ PhotonStage trace_photons(const ClContext& cl, const ClScene& cs, const Scene& s
   st.caustic_density.k = s.k_caustic;
   st.caustic_density.max_radius = s.max_radius_caustic > 0 ? s.max_radius_caustic : 0.02f * diag;
   st.caustic_density.cone = true;
-  // Widened only up to a cap (the render's and the photons command's: from the pixels).
-  st.caustic_density.range_count = s.caustic_widen_cap > 0.0f ? s.caustic_count : 0u;
-  st.caustic_density.widen_cap = s.caustic_widen_cap;
+  st.caustic_density.range_count = s.caustic_count;
+  st.caustic_density.ici_gamma = s.caustic_ici_gamma;
   st.geometry = density_geometry(scene, cs.arrays, st.global_density.max_radius, st.maps.back_lit);
   return st;
 }
@@ -62,10 +61,6 @@ float lattice_spacing_floor(const Scene& scene, int height) {
   const float tan_half = std::tan(0.5f * glm::radians(scene.camera.fov_y_deg));
   const float f = 0.25f * 2.0f * distance * tan_half / static_cast<float>(std::max(height, 1));
   return std::isfinite(f) && f > 0.0f ? f : 0.0f;
-}
-
-float caustic_widen_cap(const Scene& scene, int height) {
-  return 8.0f * lattice_spacing_floor(scene, height);
 }
 
 PhotonStage run_photon_stage(const ClContext& cl, const ClScene& cs, const Scene& scene,

@@ -43,14 +43,6 @@ void precompute_lattice(const ClContext& cl, const ClScene& cs, const Scene& sce
 // the scene's centre (0 where that is not finite).
 float lattice_spacing_floor(const Scene& scene, int height);
 
-// PhotonStageSettings::caustic_widen_cap for an image `height` pixels tall: two pixels'
-// footprint at the same distance (8 lattice_spacing_floor). The widened caustic estimate
-// (caustic_count) lowered the 64x64 hard scenes' caustic error by up to 2.4x, but
-// uncapped it blurred cornell-caustics' sharp caustic at 256x256 (relMSE 3.0e-4 ->
-// 5.9e-4); capped there it is 3.0e-4 again. At half a footprint the cap took the gain
-// away from every hard scene but nested-glass.
-float caustic_widen_cap(const Scene& scene, int height);
-
 // Both halves.
 PhotonStage run_photon_stage(const ClContext& cl, const ClScene& cs, const Scene& scene,
                              const PhotonStageSettings& settings, unsigned seed);
