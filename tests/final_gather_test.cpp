@@ -312,6 +312,18 @@ CpuHit gather_cast(const std::vector<RgTriangle>& tris, D3 x, D3 n, D3 w, double
   return best;
 }
 
+// What one direction w (cos c at x) adds to channel 0 of x's gather, by the ray cast's
+// hit h: 4 c albedo E at the hit on a front face, 0 on a back face or a miss.
+double cast_share(const SceneSetup& s, const IrradianceLattice& lattice, const CpuHit& h, D3 w,
+                  double c) {
+  if (h.triangle < 0) return 0.0;
+  const RgTriangle& t = s.scene.triangles[static_cast<std::size_t>(h.triangle)];
+  const D3 nt = cross(sub(d3(t.v1), d3(t.v0)), sub(d3(t.v2), d3(t.v0)));
+  if (dot(nt, w) >= 0.0) return 0.0;
+  return 4.0 * c * s.albedo[3 * static_cast<std::size_t>(h.triangle)] *
+         lattice.at(h.triangle, static_cast<float>(h.b1), static_cast<float>(h.b2)).x;
+}
+
 // Whether the 16 rays parallel to x + t w, shifted by one and by two texels around it
 // (8 each, started in x's plane, normal n), all meet the triangle the centre ray meets
 // (or all miss): no silhouette or edge within the two texels that x's texel and the
@@ -367,14 +379,7 @@ TEST(FinalGather, MatchesCpuRayCastOnCornellBox) {
         ++pairs;
         const D3 o = d3(points[i].pos);
         const CpuHit h = gather_cast(tris, o, n, w, offset);
-        double want = 0.0;  // channel 0
-        if (h.triangle >= 0) {
-          const RgTriangle& t = tris[static_cast<std::size_t>(h.triangle)];
-          const D3 nt = cross(sub(d3(t.v1), d3(t.v0)), sub(d3(t.v2), d3(t.v0)));
-          if (dot(nt, w) < 0.0)
-            want = 4.0 * c * s.albedo[3 * static_cast<std::size_t>(h.triangle)] *
-                   lattice.at(h.triangle, static_cast<float>(h.b1), static_cast<float>(h.b2)).x;
-        }
+        const double want = cast_share(s, lattice, h, w, c);  // channel 0
         lit += want > 0.0;
         const bool is_clean = clean_pair(tris, o, w, n, texel, offset, h.triangle);
         const double got = e[3 * i];
@@ -522,14 +527,7 @@ TEST(FinalGather, TwoSidedFinMatchesCpuRayCast) {
         ++pairs;
         const D3 o = d3(points[i].pos);
         const CpuHit h = gather_cast(tris, o, n, w, offset);
-        double want = 0.0;
-        if (h.triangle >= 0) {
-          const RgTriangle& t = tris[static_cast<std::size_t>(h.triangle)];
-          const D3 nt = cross(sub(d3(t.v1), d3(t.v0)), sub(d3(t.v2), d3(t.v0)));
-          if (dot(nt, w) < 0.0)
-            want = 4.0 * c * s.albedo[3 * static_cast<std::size_t>(h.triangle)] *
-                   lattice.at(h.triangle, static_cast<float>(h.b1), static_cast<float>(h.b2)).x;
-        }
+        const double want = cast_share(s, lattice, h, w, c);
         const double got = e[3 * i];
         if (std::abs(got - want) <= 1e-3 * std::max(want, 1e-3)) continue;
         if (++bad <= 5)

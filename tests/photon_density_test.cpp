@@ -127,6 +127,23 @@ TEST(Photons, FloorRunningUnderAWallLendsNoPhotonsAcrossIt) {
 namespace rg {
 namespace {
 
+// 30000 photons on the plane y = 0 in [-1, 1]^2, a third of them in the strip |x| < 0.05
+// (density 5000 and 55000 per unit area), powers 1 +- 0.5 per channel.
+std::vector<RgPhoton> strip_photons(std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<RgPhoton> photons(30000);
+  for (std::size_t i = 0; i < photons.size(); ++i) {
+    RgPhoton& p = photons[i];
+    p = {};
+    p.pos[0] = i % 3 == 0 ? 0.05f * u(rng) : u(rng);
+    p.pos[2] = u(rng);
+    p.normal[1] = p.dir[1] = 1.0f;
+    for (float& w : p.power) w = 1.0f + 0.5f * u(rng);
+    p.key = static_cast<rg_u32>(i);
+  }
+  return photons;
+}
+
 // The caustic estimate widened past its k-NN radius (DensitySettings::range_count with
 // the cone filter, --caustic-count): equal to the brute-force sum, over every photon
 // within the widened radius r = r_k sqrt(count / (k - 1)), of its power times
@@ -136,17 +153,8 @@ namespace {
 TEST(Photons, ConeFilteredRangeEstimateEqualsBruteForce) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  std::vector<RgPhoton> photons(30000);
-  for (std::size_t i = 0; i < photons.size(); ++i) {
-    RgPhoton& p = photons[i];
-    p = {};
-    p.pos[0] = i % 3 == 0 ? 0.05f * u(rng) : u(rng);  // a third in a 10 cm strip
-    p.pos[2] = u(rng);
-    p.normal[1] = p.dir[1] = 1.0f;
-    for (float& w : p.power) w = 1.0f + 0.5f * u(rng);
-    p.key = static_cast<rg_u32>(i);
-  }
-  const std::vector<RgPhoton> plain = photons;  // scene order, for the brute force
+  const std::vector<RgPhoton> plain = strip_photons(rng);  // scene order, for the brute force
+  std::vector<RgPhoton> photons = plain;
   build_kd_tree(photons);
   std::vector<RgQuery> queries;
   for (int i = 0; i < 40; ++i) {
@@ -197,17 +205,8 @@ TEST(Photons, ConeFilteredRangeEstimateEqualsBruteForce) {
 TEST(Photons, RadiusChosenPerQueryMatchesBruteForceAndFollowsEdges) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  std::vector<RgPhoton> photons(30000);
-  for (std::size_t i = 0; i < photons.size(); ++i) {
-    RgPhoton& p = photons[i];
-    p = {};
-    p.pos[0] = i % 3 == 0 ? 0.05f * u(rng) : u(rng);  // a third in a 10 cm strip
-    p.pos[2] = u(rng);
-    p.normal[1] = p.dir[1] = 1.0f;
-    for (float& w : p.power) w = 1.0f + 0.5f * u(rng);
-    p.key = static_cast<rg_u32>(i);
-  }
-  const std::vector<RgPhoton> plain = photons;
+  const std::vector<RgPhoton> plain = strip_photons(rng);
+  std::vector<RgPhoton> photons = plain;
   build_kd_tree(photons);
   std::vector<RgQuery> queries;
   for (int i = 0; i < 81; ++i) {
