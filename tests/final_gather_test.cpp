@@ -324,6 +324,27 @@ double cast_share(const SceneSetup& s, const IrradianceLattice& lattice, const C
          lattice.at(h.triangle, static_cast<float>(h.b1), static_cast<float>(h.b2)).x;
 }
 
+// Every (point, direction) pair the gather integrates (x's normal toward w), one direction
+// at a time: visit(i, w, c, h, got) with the ray cast's hit h (gather_cast) and the
+// gather's channel 0.
+template <class Visit>
+void for_each_pair(FinalGather& gather, const std::vector<RgTriangle>& tris,
+                   const std::vector<RgGatherPoint>& points,
+                   const std::vector<GatherDirection>& dirs, Visit visit) {
+  const double offset = gather.normal_offset();
+  for (const GatherDirection& g : dirs) {
+    const std::vector<float> e = gather.irradiance(points, {g});
+    const D3 w = normalized(d3(g.dir));
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const D3 n = d3(points[i].normal);
+      const double c = dot(n, w);
+      if (c <= 0.0) continue;
+      visit(i, w, c, gather_cast(tris, d3(points[i].pos), n, w, offset),
+            static_cast<double>(e[3 * i]));
+    }
+  }
+}
+
 // Whether the 16 rays parallel to x + t w, shifted by one and by two texels around it
 // (8 each, started in x's plane, normal n), all meet the triangle the centre ray meets
 // (or all miss): no silhouette or edge within the two texels that x's texel and the
@@ -369,35 +390,27 @@ TEST(FinalGather, MatchesCpuRayCastOnCornellBox) {
     int pairs = 0, clean = 0, clean_bad = 0, bad = 0, lit = 0;
     double worst_clean = 0.0;
     std::vector<double> sum_gpu(points.size(), 0.0), sum_cpu(points.size(), 0.0);
-    for (const GatherDirection& g : dirs) {
-      const std::vector<float> e = gather.irradiance(points, {g});
-      const D3 w = normalized(d3(g.dir));
-      for (std::size_t i = 0; i < points.size(); ++i) {
-        const D3 n = d3(points[i].normal);
-        const double c = dot(n, w);
-        if (c <= 0.0) continue;
-        ++pairs;
-        const D3 o = d3(points[i].pos);
-        const CpuHit h = gather_cast(tris, o, n, w, offset);
-        const double want = cast_share(s, lattice, h, w, c);  // channel 0
-        lit += want > 0.0;
-        const bool is_clean = clean_pair(tris, o, w, n, texel, offset, h.triangle);
-        const double got = e[3 * i];
-        const double err = std::abs(got - want) / std::max(want, 1e-3);
-        sum_gpu[i] += got;
-        sum_cpu[i] += want;
-        const bool same = err <= 1e-3;
-        bad += !same;
-        if (is_clean) {
-          ++clean;
-          worst_clean = std::max(worst_clean, err);
-          if (!same && ++clean_bad <= 5)
-            ADD_FAILURE() << name_of(method) << ": point " << i << " dir (" << w[0] << ", " << w[1]
-                          << ", " << w[2] << "): gather " << got << ", ray cast " << want
-                          << " (hit " << h.triangle << ")";
-        }
-      }
-    }
+    for_each_pair(
+        gather, tris, points, dirs, [&](std::size_t i, D3 w, double c, CpuHit h, double got) {
+          ++pairs;
+          const double want = cast_share(s, lattice, h, w, c);  // channel 0
+          lit += want > 0.0;
+          const bool is_clean = clean_pair(tris, d3(points[i].pos), w, d3(points[i].normal), texel,
+                                           offset, h.triangle);
+          const double err = std::abs(got - want) / std::max(want, 1e-3);
+          sum_gpu[i] += got;
+          sum_cpu[i] += want;
+          const bool same = err <= 1e-3;
+          bad += !same;
+          if (is_clean) {
+            ++clean;
+            worst_clean = std::max(worst_clean, err);
+            if (!same && ++clean_bad <= 5)
+              ADD_FAILURE() << name_of(method) << ": point " << i << " dir (" << w[0] << ", "
+                            << w[1] << ", " << w[2] << "): gather " << got << ", ray cast " << want
+                            << " (hit " << h.triangle << ")";
+          }
+        });
     double worst_sum = 0.0;
     for (std::size_t i = 0; i < points.size(); ++i)
       if (sum_cpu[i] > 0.0)
@@ -514,29 +527,19 @@ TEST(FinalGather, TwoSidedFinMatchesCpuRayCast) {
   for (GatherMethod method : {GatherMethod::lists, GatherMethod::peel}) {
     FinalGather gather(ctx, geometry, shading_of(lattice, s.albedo),
                        FinalGatherSettings{.method = method});
-    const double offset = gather.normal_offset();
     int pairs = 0, bad = 0;
     std::string first_off;
-    for (const GatherDirection& g : dirs) {
-      const std::vector<float> e = gather.irradiance(points, {g});
-      const D3 w = normalized(d3(g.dir));
-      for (std::size_t i = 0; i < points.size(); ++i) {
-        const D3 n = d3(points[i].normal);
-        const double c = dot(n, w);
-        if (c <= 0.0) continue;
-        ++pairs;
-        const D3 o = d3(points[i].pos);
-        const CpuHit h = gather_cast(tris, o, n, w, offset);
-        const double want = cast_share(s, lattice, h, w, c);
-        const double got = e[3 * i];
-        if (std::abs(got - want) <= 1e-3 * std::max(want, 1e-3)) continue;
-        if (++bad <= 5)
-          first_off += "\npoint " + std::to_string(i) + " dir (" + std::to_string(w[0]) + ", " +
-                       std::to_string(w[1]) + ", " + std::to_string(w[2]) + "): gather " +
-                       std::to_string(got) + ", ray cast " + std::to_string(want) + " (hit " +
-                       std::to_string(h.triangle) + ")";
-      }
-    }
+    for_each_pair(
+        gather, tris, points, dirs, [&](std::size_t i, D3 w, double c, CpuHit h, double got) {
+          ++pairs;
+          const double want = cast_share(s, lattice, h, w, c);
+          if (std::abs(got - want) <= 1e-3 * std::max(want, 1e-3)) return;
+          if (++bad <= 5)
+            first_off += "\npoint " + std::to_string(i) + " dir (" + std::to_string(w[0]) + ", " +
+                         std::to_string(w[1]) + ", " + std::to_string(w[2]) + "): gather " +
+                         std::to_string(got) + ", ray cast " + std::to_string(want) + " (hit " +
+                         std::to_string(h.triangle) + ")";
+        });
     std::printf("fin vs ray cast, %s: %d pairs, %d off\n", name_of(method), pairs, bad);
     EXPECT_LE(bad, pairs / 1000) << name_of(method) << first_off;
   }
@@ -561,20 +564,12 @@ TEST(FinalGather, DoesNotSeeThroughTheSpheresOutlines) {
   vk::Context ctx(vk::VkOptions{.device = "", .validation = true});
   const vk::SceneGeometry geometry(ctx, tris);
   FinalGather gather(ctx, geometry, shading_of(lattice, s.albedo), FinalGatherSettings{});
-  const double offset = gather.normal_offset();
   int on_sphere = 0, leaked = 0;
-  for (const GatherDirection& g : dirs) {
-    const std::vector<float> e = gather.irradiance(points, {g});
-    const D3 w = normalized(d3(g.dir));
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      const D3 n = d3(points[i].normal);
-      if (dot(n, w) <= 0.0) continue;
-      const CpuHit h = gather_cast(tris, d3(points[i].pos), n, w, offset);
-      if (h.triangle < 0 || s.diffuse[static_cast<std::size_t>(h.triangle)]) continue;
-      ++on_sphere;
-      leaked += e[3 * i] > 0.0f;
-    }
-  }
+  for_each_pair(gather, tris, points, dirs, [&](std::size_t, D3, double, CpuHit h, double got) {
+    if (h.triangle < 0 || s.diffuse[static_cast<std::size_t>(h.triangle)]) return;
+    ++on_sphere;
+    leaked += got > 0.0;
+  });
   std::printf("cornell-caustics: %d pairs meet a sphere first, %d of them leaked (%.2f%%)\n",
               on_sphere, leaked, 100.0 * leaked / std::max(on_sphere, 1));
   EXPECT_GT(on_sphere, 200);

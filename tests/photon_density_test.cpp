@@ -144,6 +144,21 @@ std::vector<RgPhoton> strip_photons(std::mt19937& rng) {
   return photons;
 }
 
+// `count` queries facing +y at x = x0 + i dx (across the strip), z uniform in +-z_spread.
+std::vector<RgQuery> queries_across(std::mt19937& rng, int count, float x0, float dx,
+                                    float z_spread) {
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<RgQuery> queries;
+  for (int i = 0; i < count; ++i) {
+    RgQuery q{};
+    q.normal[1] = 1.0f;
+    q.pos[0] = x0 + dx * static_cast<float>(i);
+    q.pos[2] = z_spread * u(rng);
+    queries.push_back(q);
+  }
+  return queries;
+}
+
 // The caustic estimate widened past its k-NN radius (DensitySettings::range_count with
 // the cone filter, --caustic-count): equal to the brute-force sum, over every photon
 // within the widened radius r = r_k sqrt(count / (k - 1)), of its power times
@@ -152,18 +167,10 @@ std::vector<RgPhoton> strip_photons(std::mt19937& rng) {
 // off it, no geometry.
 TEST(Photons, ConeFilteredRangeEstimateEqualsBruteForce) {
   std::mt19937 rng(5);
-  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   const std::vector<RgPhoton> plain = strip_photons(rng);  // scene order, for the brute force
   std::vector<RgPhoton> photons = plain;
   build_kd_tree(photons);
-  std::vector<RgQuery> queries;
-  for (int i = 0; i < 40; ++i) {
-    RgQuery q{};
-    q.normal[1] = 1.0f;
-    q.pos[0] = -0.5f + 0.025f * static_cast<float>(i);
-    q.pos[2] = 0.3f * u(rng);
-    queries.push_back(q);
-  }
+  const std::vector<RgQuery> queries = queries_across(rng, 40, -0.5f, 0.025f, 0.3f);
   DensitySettings d;
   d.k = 128;
   d.cone = true;
@@ -204,18 +211,10 @@ TEST(Photons, ConeFilteredRangeEstimateEqualsBruteForce) {
 // area), the chosen radii must be smaller and the estimates nearer the true density.
 TEST(Photons, RadiusChosenPerQueryMatchesBruteForceAndFollowsEdges) {
   std::mt19937 rng(5);
-  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   const std::vector<RgPhoton> plain = strip_photons(rng);
   std::vector<RgPhoton> photons = plain;
   build_kd_tree(photons);
-  std::vector<RgQuery> queries;
-  for (int i = 0; i < 81; ++i) {
-    RgQuery q{};
-    q.normal[1] = 1.0f;
-    q.pos[0] = -0.4f + 0.01f * static_cast<float>(i);
-    q.pos[2] = 0.5f * u(rng);
-    queries.push_back(q);
-  }
+  const std::vector<RgQuery> queries = queries_across(rng, 81, -0.4f, 0.01f, 0.5f);
   DensitySettings d;
   d.k = 128;
   d.cone = true;
