@@ -1,6 +1,7 @@
 // The emitted term along specular chains (chain_emission in gather_points.h): a light
 // seen only through a glass slab, from a size far below a pixel to several pixels; and a
-// glass strip narrower than a pixel in front of a large light, met by no camera sample.
+// glass strip narrower than a pixel in front of a large light, met by no camera sample;
+// and the chains kept between a render to a target's rounds (RenderReuse, render.h).
 //
 // The expected image is known in closed form against the same light seen directly,
 // whose image the emitters' images give exactly (emitter_images.h): a slab of
@@ -25,6 +26,7 @@
 #include "host/scene/scene.h"
 #include "host/stages/primary/gather_points.h"
 #include "tests/test_scenes.h"
+#include "vk/context.h"
 
 namespace rg {
 namespace {
@@ -209,6 +211,40 @@ TEST(ChainEmission, GlassNarrowerThanAPixelWithNoSampledNeighbourShowsTheLight) 
                   res, res, w * px_per_m, got[1], got[0]);
       EXPECT_NEAR(got[1], 1.0, 0.01) << res << " " << w;
     }
+}
+
+// A render to a target keeps the chains' emission between its rounds (RenderReuse): what
+// a render takes from one at other budgets (AA +8, then +2 and more directions) is, bit
+// for bit, what a fresh render traces; a reuse of another seed is not taken.
+TEST(ChainEmission, ReusedBetweenRendersAsIfTracedAgain) {
+  const Scene s = load_scene(test::source_path("scenes/cornell-caustics"));
+  vk::Context vk({"", true});
+  ClContext cl;
+  RenderOptions o;
+  o.width = o.height = 48;
+  o.light_samples = 4;
+  o.directions = 16;
+  o.photons.global_photons = o.photons.caustic_photons = 20000;
+  o.aa.extra = 8;
+  RenderReuse reuse;
+  const RenderResult first = render(vk, cl, s, o, &reuse);
+  o.aa.extra = 2;
+  o.directions = 32;
+  const RenderResult fresh = render(vk, cl, s, o);
+  const RenderResult again = render(vk, cl, s, o, &reuse);
+  EXPECT_EQ(first.chain_emission_reused, 0u);
+  EXPECT_EQ(fresh.chain_emission_reused, 0u);
+  ASSERT_GT(fresh.chain_emission_pixels, 100u);
+  EXPECT_EQ(again.chain_emission_pixels, fresh.chain_emission_pixels);
+  // AA +2 sees the sphere in a few pixels fewer or more than +8 did: those are traced.
+  EXPECT_GT(10 * again.chain_emission_reused, 9 * again.chain_emission_pixels);
+  std::printf("chain pixels %zu, %zu of them reused\n", again.chain_emission_pixels,
+              again.chain_emission_reused);
+  EXPECT_EQ(again.terms[RG_TERM_EMITTED].rgb, fresh.terms[RG_TERM_EMITTED].rgb);
+  EXPECT_EQ(again.noise.stages[RG_TERM_EMITTED].rgb, fresh.noise.stages[RG_TERM_EMITTED].rgb);
+  o.seed = 2;
+  EXPECT_EQ(render(vk, cl, s, o, &reuse).chain_emission_reused, 0u);
+  EXPECT_EQ(vk.validation_message_count(), 0u);
 }
 
 }  // namespace

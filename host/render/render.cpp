@@ -193,7 +193,7 @@ void splat(RenderResult& r, int term, const std::vector<RgGatherPoint>& pts,
 }  // namespace
 
 RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
-                    const RenderOptions& o) {
+                    const RenderOptions& o, RenderReuse* reuse) {
   const auto start = Clock::now();
   const int w = o.width ? o.width : scene.settings.width;
   const int h = o.height ? o.height : scene.settings.height;
@@ -253,15 +253,19 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   clock.begin("emitted");
   const EmitterImages ei =
       emitter_images(cl, cs, scene, w, h, o.seed, {.reflections = o.gather.max_depth > 0});
-  const ChainEmission ce =
-      chain_emission(cl, cs, scene, primary.hits, primary.samples, w, h, o.gather, o.seed);
+  const bool reusable = reuse && reuse->width == w && reuse->height == h && reuse->seed == o.seed &&
+                        reuse->gather == o.gather && !reuse->chains.sampled.empty();
+  ChainEmission ce = chain_emission(cl, cs, scene, primary.hits, primary.samples, w, h, o.gather,
+                                    o.seed, reusable ? &reuse->chains : nullptr);
   r.terms[RG_TERM_EMITTED] = ei.emitted;
   for (std::size_t i = 0; i < ce.emitted.rgb.size(); ++i)
     r.terms[RG_TERM_EMITTED].rgb[i] += ce.emitted.rgb[i];
   r.noise.stages[RG_TERM_EMITTED] = ce.noise;  // the emitters' images are exact
   r.emitter_pieces = ei.pieces;
   r.chain_emission_pixels = ce.pixels;
+  r.chain_emission_reused = ce.reused;
   clock.end(ei.device_seconds + ce.device_seconds);
+  if (reuse) *reuse = {w, h, o.seed, o.gather, std::move(ce)};
 
   const auto overlap_start = Clock::now();
   StageTime caustic_time;
@@ -348,6 +352,7 @@ void write_render(const std::string& dir, const Scene& scene, const RenderResult
   j["gather_points"] = r.gather_points;
   j["emitted"] = {{"emitter_pieces", r.emitter_pieces},
                   {"chain_pixels", r.chain_emission_pixels},
+                  {"chain_pixels_reused", r.chain_emission_reused},
                   {"chain_samples", o.gather.emission_samples}};
   nlohmann::json est;
   for (std::size_t t = 0; t < kTermNames.size(); ++t)

@@ -61,6 +61,7 @@ struct RenderResult {
   std::size_t direct_exact_emitters = 0;  // emitters made exact in the direct term (0: none)
   std::size_t emitter_pieces = 0;         // pixel pieces of the emitters' images (emitter_images.h)
   std::size_t chain_emission_pixels = 0;  // pixels whose chains' emission was sampled
+  std::size_t chain_emission_reused = 0;  // of those, taken from a RenderReuse
   std::vector<std::uint8_t> aa_mask;      // the pixels selective AA gave extra samples
   Aovs aovs;                              // albedo, normal, depth of the first hits
   double overlap_seconds = 0.0;           // wall time from the caustics' start to both finishing
@@ -76,8 +77,23 @@ struct RenderResult {
   double seconds = 0.0;               // wall time of the whole render
 };
 
+// What a render computes that render_to_target's budgets (photons, light samples,
+// directions, gather resolution, AA samples) leave unchanged, kept between its rounds:
+// the chains' emission per pixel, which depends on the scene, the image size, the seed
+// and the GatherSettings alone, and costs a glass scene as much as the final gather
+// (cornell-caustics: 0.9 s of a 3.4 s pilot). A pixel the new camera samples add is
+// traced; a key that differs (another size, seed or settings) starts it afresh.
+struct RenderReuse {
+  int width = 0, height = 0;
+  unsigned seed = 0;
+  GatherSettings gather;
+  ChainEmission chains;  // empty until a render fills it
+};
+
+// With `reuse`, the render takes from it what its key allows and leaves its own there:
+// the images are the same as without (tests/render_test.cpp).
 RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
-                    const RenderOptions& options);
+                    const RenderOptions& options, RenderReuse* reuse = nullptr);
 
 // Writes total.{exr,png}, one EXR per term and render.json with the settings, counts
 // and stage times, and the fields of `extra` if given.

@@ -223,9 +223,10 @@ TargetRender render_to_target(vk::Context& vk, const ClContext& cl, const Scene&
   };
   const bool verbose = base.progress;
   TargetRender out;
+  RenderReuse reuse;  // the rounds change no setting the chains' emission depends on
   const auto run = [&](const RenderOptions& o, const BudgetPlan* plan) {
     out.options = o;
-    out.result = render(vk, cl, scene, o);
+    out.result = render(vk, cl, scene, o, &reuse);
     out.rounds.push_back({o, out.result.error_estimate, out.result.seconds,
                           plan ? plan->error : 0.0, plan ? plan->seconds : 0.0});
     say(verbose, plan ? "planned" : "pilot", out.rounds.back());

@@ -158,12 +158,16 @@ SpecularCover specular_cover(const ClScene& cs, const Scene& scene, int width, i
 ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene& scene,
                              const std::vector<RgPrimaryHit>& texels,
                              const std::vector<RgCameraSample>& samples, int width, int height,
-                             const GatherSettings& gs, unsigned seed) {
+                             const GatherSettings& gs, unsigned seed, const ChainEmission* known) {
   if (texels.size() != samples.size())
     throw Error("internal error: chain emission needs one texel per camera sample");
+  const std::size_t num_pixels = static_cast<std::size_t>(width) * height;
+  if (known && known->sampled.size() != num_pixels)
+    throw Error("internal error: a known chain emission of another image size");
   ChainEmission out;
   out.emitted = Image(width, height);
   out.noise = Image(width, height);
+  out.sampled.assign(num_pixels, 0);
   // The pixels a mirror or glass face's image touches, however little: a face narrower
   // than a pixel (glass-pane's 1 cm front face, a thin rod) is met by no camera sample
   // of its own. And those where a sample sees one, should rounding put a sample's face
@@ -179,8 +183,23 @@ ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene
   }
   std::vector<rg_u32> pixels;
   std::vector<RgChainPieces> pieces;
+  // A pixel's estimate depends on its index, the seed and the settings alone (its
+  // streams are keyed by pixel): one already known is copied, not traced again.
+  const auto set = [&](std::size_t px, const float* emitted, const float* noise) {
+    for (int c = 0; c < 3; ++c) {
+      out.emitted.rgb[3 * px + c] = emitted[c];
+      out.noise.rgb[3 * px + c] = noise[c];
+    }
+    out.sampled[px] = 1;
+  };
   for (std::size_t i = 0; i < specular.size(); ++i) {
     if (!specular[i]) continue;
+    ++out.pixels;
+    if (known && known->sampled[i]) {
+      set(i, &known->emitted.rgb[3 * i], &known->noise.rgb[3 * i]);
+      ++out.reused;
+      continue;
+    }
     pixels.push_back(static_cast<rg_u32>(i));
     RgChainPieces pc{};
     if (gs.aim_emission && cover.area[i] < 0.25)
@@ -194,8 +213,13 @@ ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene
       }
     pieces.push_back(pc);
   }
-  out.pixels = pixels.size();
-  if (pixels.empty() || gs.emission_samples == 0 || gs.max_depth == 0) return out;
+  if (gs.emission_samples == 0 || gs.max_depth == 0) {  // nothing sampled, nothing known
+    out.emitted = out.noise = Image(width, height);
+    out.sampled.assign(num_pixels, 0);
+    out.reused = 0;
+    return out;
+  }
+  if (pixels.empty()) return out;
   const RgCamera cam = make_camera(scene.camera, width, height);
   const RgGatherParams p = gather_params(cs, pixels.size(), width, height, gs);
   ClProgram prog = cl.build("gather_points.cl");
@@ -213,11 +237,7 @@ ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene
   out.device_seconds = cl.run(k, pixels.size());
   std::vector<float> e(8 * pixels.size());
   cl.read(em, e.data(), e.size() * sizeof(float));
-  for (std::size_t i = 0; i < pixels.size(); ++i)
-    for (int c = 0; c < 3; ++c) {
-      out.emitted.rgb[3 * static_cast<std::size_t>(pixels[i]) + c] = e[8 * i + c];
-      out.noise.rgb[3 * static_cast<std::size_t>(pixels[i]) + c] = e[8 * i + 4 + c];
-    }
+  for (std::size_t i = 0; i < pixels.size(); ++i) set(pixels[i], &e[8 * i], &e[8 * i + 4]);
   return out;
 }
 

@@ -24,6 +24,8 @@ struct GatherSettings {
   // the pixel, at that image (cl/gather_points.cl); off, all are uniform over the pixel:
   // an estimate of the same mean, noisier for small lights (tests compare both).
   bool aim_emission = true;
+
+  bool operator==(const GatherSettings&) const = default;
 };
 
 struct GatherSet {
@@ -33,9 +35,11 @@ struct GatherSet {
 };
 
 struct ChainEmission {
-  Image emitted;           // per pixel: the mean over its sub-pixel samples
-  Image noise;             // per pixel: its halves' half difference (render_error.h)
-  std::size_t pixels = 0;  // pixels sampled
+  Image emitted;                      // per pixel: the mean over its sub-pixel samples
+  Image noise;                        // per pixel: its halves' half difference (render_error.h)
+  std::vector<std::uint8_t> sampled;  // per pixel: 1 where it has its chains' estimate
+  std::size_t pixels = 0;             // pixels sampled
+  std::size_t reused = 0;             // of those, taken from `known` (chain_emission)
   double device_seconds = 0.0;
 };
 
@@ -56,7 +60,8 @@ GatherSet make_gather_points(const ClContext& cl, const ClScene& cs, const Scene
 ChainEmission chain_emission(const ClContext& cl, const ClScene& cs, const Scene& scene,
                              const std::vector<RgPrimaryHit>& texels,
                              const std::vector<RgCameraSample>& samples, int width, int height,
-                             const GatherSettings& settings, unsigned seed);
+                             const GatherSettings& settings, unsigned seed,
+                             const ChainEmission* known = nullptr);
 
 // The first surface of each camera sample by ray tracing in OpenCL: what a G-buffer
 // texel holds, for samples no G-buffer pass rendered (selective anti-aliasing).
