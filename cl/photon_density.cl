@@ -30,7 +30,9 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
                                __global const RgBvhNode* surf_nodes,
                                __global const RgTriangle* occ_tris,
                                __global const RgBvhNode* occ_nodes, __global float4* out) {
-  /* out[2i]: irradiance and photons used; out[2i + 1]: the noise. */
+  /* out[4i]: irradiance and photons used; out[4i + 1]: the noise; out[4i + 2]: the blur
+   * (the estimate's bias, from two radii; 0 without a choice of radii); out[4i + 3]: the
+   * blur's noise. */
   uint i = get_global_id(0);
   if (i >= prm->num_queries) return;
   float3 q = vload3(0, queries[i].pos), n = vload3(0, queries[i].normal);
@@ -40,7 +42,7 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
   const float max_r2 = prm->max_radius * prm->max_radius;
   float r2 = knn_search(photons, bounds, prm->num_photons, q, n, k, max_r2, &star, &h);
   float3 sum = (float3)(0.0f);
-  float3 noise = (float3)(0.0f);
+  float3 noise = (float3)(0.0f), blur = (float3)(0.0f), blur_noise = (float3)(0.0f);
   int used = 0;
   /* When the k-th photon sets the radius it lies on the ball's edge; counting it would
    * overestimate by k/(k-1) (for a Poisson process, (k-1)/A(r_k) is the unbiased
@@ -71,10 +73,13 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
                RG_SLAB_FRACTION * prm->max_radius, &star, prm->cone ? prm->cone_k : 0.0f, sums,
                noises, vars, counts);
     int pick = nr - 1;
+    float areas[RG_RANGE_RADII];
+    for (int j = 0; j < nr; ++j)
+      areas[j] = star.blocked ? star_disc_area(&star, sqrt(radii2[j])) : RG_PI * radii2[j];
     if (nr > 1) {
       float lo = -INFINITY, hi = INFINITY;
       for (int j = 0; j < nr; ++j) {
-        const float a = star.blocked ? star_disc_area(&star, sqrt(radii2[j])) : RG_PI * radii2[j];
+        const float a = areas[j];
         const float f = (sums[j].x + sums[j].y + sums[j].z) / a, d = sqrt(vars[j]) / a;
         lo = fmax(lo, f - prm->ici_gamma * d);
         hi = fmin(hi, f + prm->ici_gamma * d);
@@ -88,10 +93,30 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
     sum = sums[pick];
     noise = noises[pick];
     used = counts[pick];
+    /* The blur, from the pair of radii about the pick (the next narrower, or the next
+     * wider where the narrowest was picked): where the density is smooth the estimate's
+     * mean is the density plus c times its disc's area (the second-order Taylor term),
+     * so the pick's bias is c a_pick, c from the pair's difference. Its noise is the
+     * same combination of the pair's noises, so that blur^2 - blur_noise^2 is the
+     * product of the two halves' blurs, whose mean would be the square of the blur's
+     * mean for independent halves (render_error.h). They are not quite: every radius
+     * is a multiple of r_k, inside which the halves' counts sum to k, so the product
+     * reads low, by about a fifth of the estimate's variance on a flat density
+     * (tests/photon_density_test.cpp; the pairs (0, pick) and (1, pick) read lower).
+     * In the disc's units: divided by the pick's area below. */
+    if (nr > 1) {
+      const int a = pick > 0 ? pick - 1 : 0, b = a + 1;
+      const float g = areas[pick] / (areas[b] - areas[a]);
+      blur = g * (sums[b] * (areas[pick] / areas[b]) - sums[a] * (areas[pick] / areas[a]));
+      blur_noise =
+          g * (noises[b] * (areas[pick] / areas[b]) - noises[a] * (areas[pick] / areas[a]));
+    }
     if (prm->cone) {
       const float norm = 1.0f - 2.0f / (3.0f * prm->cone_k);
       sum /= norm;
       noise /= norm;
+      blur /= norm;
+      blur_noise /= norm;
     }
   } else if (prm->cone) {
     float r = sqrt(r2);
@@ -125,8 +150,10 @@ __kernel void density_estimate(__global const RgPhoton* photons, __global const 
   }
   /* No area: the query sees none of its surface (a star closed all round). */
   const bool found = r2 > 0.0f && area > 0.0f;
-  out[2 * i] = (float4)(found ? sum / area : (float3)(0.0f), (float)used);
-  out[2 * i + 1] = (float4)(found ? noise / area : (float3)(0.0f), 0.0f);
+  out[4 * i] = (float4)(found ? sum / area : (float3)(0.0f), (float)used);
+  out[4 * i + 1] = (float4)(found ? noise / area : (float3)(0.0f), 0.0f);
+  out[4 * i + 2] = (float4)(found ? blur / area : (float3)(0.0f), 0.0f);
+  out[4 * i + 3] = (float4)(found ? blur_noise / area : (float3)(0.0f), 0.0f);
 }
 
 /* The neighbour indices (tree order) of each query, unordered, -1 padded. */

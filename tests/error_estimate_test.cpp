@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "host/opencl/cl_context.h"
@@ -169,6 +170,28 @@ INSTANTIATE_TEST_SUITE_P(Scenes, ErrorEstimateAtTwiceTheBudgets,
                              if (std::isalnum(static_cast<unsigned char>(*c))) n += *c;
                            return n;
                          });
+
+// The caustic blur's part (render_error.h): per pixel the product of its halves' blurs,
+// B^2 - N^2, weighed as the rest, in the caustic term and in the total; where the
+// halves disagree in sign (N above B) it counts as 0, not as less than no error.
+TEST(ErrorEstimate, CausticBlurCountsTheProductOfItsHalves) {
+  TermImages terms;
+  for (Image& t : terms) t = Image(4, 4);
+  for (float& v : terms[RG_TERM_CAUSTIC].rgb) v = 1.0f;
+  const Image total = terms[RG_TERM_CAUSTIC];
+  NoiseImages noise;
+  noise.blur = noise.blur_noise = Image(4, 4);
+  for (float& v : noise.blur.rgb) v = 0.1f;
+  for (float& v : noise.blur_noise.rgb) v = 0.05f;
+  const ErrorEstimate e = estimate_error(terms, total, noise);
+  const double want = (0.1 * 0.1 - 0.05 * 0.05) / (1.0 + 0.01);
+  EXPECT_NEAR(e.terms[RG_TERM_CAUSTIC], want, 1e-7);
+  EXPECT_NEAR(e.blur, want, 1e-7);
+  EXPECT_NEAR(e.total, want, 1e-7);
+  EXPECT_EQ(e.stages, 0.0);
+  std::swap(noise.blur, noise.blur_noise);
+  EXPECT_EQ(estimate_error(terms, total, noise).total, 0.0);
+}
 
 }  // namespace
 }  // namespace rg

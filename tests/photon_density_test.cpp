@@ -286,5 +286,71 @@ TEST(Photons, RadiusChosenPerQueryMatchesBruteForceAndFollowsEdges) {
   EXPECT_LT(err_chosen, 0.75 * err_widest);
 }
 
+// The estimate's blur (DensityResult::blur, from two radii about the one chosen): photons
+// on the plane y = 0 in [-1, 1]^2 at a density of 10000 per unit area plus a ridge
+// 40000 exp(-x^2 / (2 s^2)) high (s = 0.1), power 1; 500 queries at |x| < 0.35, for each
+// of 8 photon sets. Against the known density f, the mean of (E - f)^2 - noise^2 is
+// the estimates' mean squared bias (the noise's square counted off), and the mean of
+// blur^2 - blur_noise^2 must match it within 30% (measured: 0.83 of it). On a uniform
+// density (no bias) the latter reads -0.20 of the mean squared noise, not 0: the radii
+// are multiples of the k-NN radius, inside which the halves' counts sum to k, so the
+// halves' blurs are anti-correlated (cl/photon_density.cl). Held to 0.3 of it: without
+// the noise counted off it would read above the noise.
+TEST(Photons, BlurFromTwoRadiiMatchesTheTrueBias) {
+  DensitySettings d;
+  d.k = 128;
+  d.cone = true;
+  d.range_count = 1024;
+  d.max_radius = 0.3f;
+  d.ici_gamma = 2.0f;
+  ClContext cl;
+  constexpr double kS = 0.1, kFloor = 10000.0, kRidge = 40000.0;
+  for (const bool ridge : {true, false}) {
+    double bias2 = 0.0, blur2 = 0.0, noise2 = 0.0;
+    int n = 0;
+    for (unsigned set = 0; set < 8; ++set) {
+      std::mt19937 rng(100 + set);
+      std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+      std::normal_distribution<float> g(0.0f, static_cast<float>(kS));
+      // Uniform 40000 (10000 per unit area), ridge kRidge * sqrt(2 pi) s * 2 of them.
+      const int ridge_count =
+          ridge
+              ? static_cast<int>(std::lround(kRidge * std::sqrt(2.0 * std::numbers::pi) * kS * 2.0))
+              : 0;
+      std::vector<RgPhoton> photons;
+      for (int i = 0; i < 40000 + ridge_count; ++i) {
+        RgPhoton p{};
+        p.pos[0] = i < 40000 ? u(rng) : g(rng);
+        p.pos[2] = u(rng);
+        p.normal[1] = p.dir[1] = 1.0f;
+        for (float& w : p.power) w = 1.0f;
+        p.key = static_cast<rg_u32>(i);
+        photons.push_back(p);
+      }
+      build_kd_tree(photons);
+      const std::vector<RgQuery> queries = queries_across(rng, 500, -0.35f, 0.0014f, 0.5f);
+      const DensityResult r = PhotonDensity(cl, photons).estimate(queries, d);
+      for (std::size_t i = 0; i < queries.size(); ++i) {
+        const double x = queries[i].pos[0];
+        const double f = kFloor + (ridge ? kRidge * std::exp(-x * x / (2.0 * kS * kS)) : 0.0);
+        const double e = r.irradiance[3 * i] - f, dn = r.noise[3 * i];
+        bias2 += e * e - dn * dn;
+        blur2 += double(r.blur[3 * i]) * r.blur[3 * i] -
+                 double(r.blur_noise[3 * i]) * r.blur_noise[3 * i];
+        noise2 += dn * dn;
+        ++n;
+      }
+    }
+    std::printf("%s: mean squared bias %.4g, blur estimate %.4g, noise %.4g\n",
+                ridge ? "ridge" : "uniform", bias2 / n, blur2 / n, noise2 / n);
+    if (ridge) {
+      EXPECT_GT(bias2, 0.2 * noise2);  // a bias the test can see
+      EXPECT_NEAR(blur2 / bias2, 1.0, 0.3);
+    } else {
+      EXPECT_LT(std::abs(blur2), 0.3 * noise2);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace rg

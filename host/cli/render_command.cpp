@@ -86,7 +86,7 @@ int run_render(const RenderArgs& a, const Common& c) {
   std::fprintf(stderr, "%-56s %10.3f\n", "total (wall)", r.seconds);
   if (!r.photon_budget.summary.empty())
     std::fprintf(stderr, "%s\n", r.photon_budget.summary.c_str());
-  std::fprintf(stderr, "estimated relMSE (noise only):");
+  std::fprintf(stderr, "estimated relMSE (noise and caustic blur):");
   for (std::size_t t = 0; t < kTermNames.size(); ++t)
     std::fprintf(stderr, " %s %.3g,", kTermNames[t], r.error_estimate.terms[t]);
   std::fprintf(stderr, " total %.3g\n", r.error_estimate.total);

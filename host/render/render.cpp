@@ -284,9 +284,12 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
 
   CausticEstimate caustic = caustics.get();  // runs it now with --serial; rethrows
   r.overlap_seconds = seconds_since(overlap_start);
-  if (!caustic.irradiance.empty())
+  if (!caustic.irradiance.empty()) {
+    r.noise.blur = splat(w, h, gs.points, caustic.blur);
+    r.noise.blur_noise = splat(w, h, gs.points, caustic.blur_noise);
     splat(r, RG_TERM_CAUSTIC, gs.points, pixel_factors,
           {std::move(caustic.irradiance), std::move(caustic.noise)});
+  }
   r.stages.push_back(caustic_time);
 
   clock.begin("composite");
@@ -360,9 +363,11 @@ void write_render(const std::string& dir, const Scene& scene, const RenderResult
   est["total"] = r.error_estimate.total;
   est["total_from_stages"] = r.error_estimate.stages;
   est["total_from_pixels"] = r.error_estimate.pixels;
+  est["total_from_caustic_blur"] = r.error_estimate.blur;
   est["what"] =
-      "relMSE of the noise, from halves of each stage's samples and of the pixel samples "
-      "(render_error.h); blur and bias are not in it";
+      "relMSE of the noise, from halves of each stage's samples and of the pixel samples, "
+      "and of the caustic estimates' blur, from two radii (render_error.h); the other "
+      "biases are not in it";
   j["error_estimate"] = est;
   j["seconds"] = r.seconds;
   for (const StageTime& s : r.stages)

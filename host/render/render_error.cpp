@@ -7,6 +7,7 @@
 // gave 3.85e-3 / 3.32e-4 / 7.12e-5 (p = 1.77, then 1.11).
 #include "host/render/render_error.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "host/base/error.h"
@@ -45,6 +46,19 @@ double source_relmse(const Image& x, const std::vector<std::pair<const Image*, d
   return sum / static_cast<double>(d.size());
 }
 
+// The mean of weights[i] * (b[i]^2 - n[i]^2), at least 0: the blur's relMSE against x.
+double blur_relmse(const Image& x, const Image& b, const Image& n) {
+  if (b.rgb.empty()) return 0.0;
+  if (b.rgb.size() != x.rgb.size() || n.rgb.size() != x.rgb.size())
+    throw Error("internal error: a blur image differs in size from the render");
+  double sum = 0.0;
+  for (std::size_t i = 0; i < x.rgb.size(); ++i) {
+    const double v = x.rgb[i];
+    sum += (double(b.rgb[i]) * b.rgb[i] - double(n.rgb[i]) * n.rgb[i]) / (v * v + 0.01);
+  }
+  return std::max(sum / static_cast<double>(x.rgb.size()), 0.0);
+}
+
 }  // namespace
 
 ErrorEstimate estimate_error(const TermImages& terms, const Image& total,
@@ -61,7 +75,9 @@ ErrorEstimate estimate_error(const TermImages& terms, const Image& total,
     }
     (stages ? out.stages : out.pixels) = source_relmse(total, all);
   }
-  out.total = out.stages + out.pixels;
+  out.terms[RG_TERM_CAUSTIC] += blur_relmse(terms[RG_TERM_CAUSTIC], noise.blur, noise.blur_noise);
+  out.blur = blur_relmse(total, noise.blur, noise.blur_noise);
+  out.total = out.stages + out.pixels + out.blur;
   return out;
 }
 std::vector<float> pixel_half_factors(const std::vector<RgCameraSample>& samples,

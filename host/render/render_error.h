@@ -33,9 +33,16 @@
 //
 // Each source's relMSE is then the mean of D^2 / (2^p - 1) (p = 1 for the pixels),
 // weighted as relmse() weighs (metrics.h, with the render's own value in place of the
-// reference's), and the sources' relMSEs add. It sees noise only: the density estimates'
-// blur, the bias of the lattice, and the error of pixels sampled once (edges the AA mask
-// misses) are not in it.
+// reference's), and the sources' relMSEs add.
+//
+// One bias is in it too: the caustic estimates' blur. Each estimate that chose its radius
+// among several (cl/photon_density.cl) gives its bias from the estimates at two radii, b,
+// and that bias's own half difference n, both splatted like the values; per pixel
+// B^2 - N^2 is the product of the two photon halves' blurs, whose mean is the square of
+// the blur's mean, so the mean of the weighted B^2 - N^2 (held at 0 or above) estimates
+// the blur's relMSE without its noise counted twice. The other biases (the lattice's, the
+// global map's k-NN radius, the gather's texels) and the error of pixels sampled once
+// (edges the AA mask misses) are not in it.
 #pragma once
 
 #include <array>
@@ -50,8 +57,8 @@ namespace rg {
 struct ErrorEstimate {
   std::array<double, RG_NUM_TERMS> terms{};  // relMSE per term, in RG_TERM_* order
   double total = 0.0;
-  // The total's share from each source.
-  double stages = 0.0, pixels = 0.0;
+  // The total's share from each source, and from the caustic estimates' blur.
+  double stages = 0.0, pixels = 0.0, blur = 0.0;
   // Each term's stage noise weighed as the total is (its part of `stages`, whose terms'
   // streams are independent): what a term's own budget can buy off the total.
   std::array<double, RG_NUM_TERMS> stages_in_total{};
@@ -61,6 +68,7 @@ struct ErrorEstimate {
 // emitted term), which counts as 0.
 struct NoiseImages {
   TermImages stages, pixels;
+  Image blur, blur_noise;  // the caustic term's; empty without caustic estimates
 };
 
 ErrorEstimate estimate_error(const TermImages& terms, const Image& total, const NoiseImages& noise);

@@ -129,7 +129,9 @@ Measured measure(const RenderResult& r, const RenderOptions& o, const PhotonBase
       per_direction + photons * (1.0 - caustic_share) + stage_seconds(r, "irradiance on the model"),
       1.5, double(kMinDirections) / o.directions, double(kMaxDirections) / o.directions};
   const double c = std::max(o.photons.caustic_photons, 1u);
-  m.knobs[kCaustics] = {e.stages_in_total[RG_TERM_CAUSTIC], photons * caustic_share, 1.0,
+  // The caustic photons buy off the caustic estimates' blur too (more photons, narrower
+  // radii), faster than their noise: the noise's exponent is the cautious one.
+  m.knobs[kCaustics] = {e.stages_in_total[RG_TERM_CAUSTIC] + e.blur, photons * caustic_share, 1.0,
                         std::min(1.0, p.caustic / 16.0 / c), std::max(1.0, p.caustic / c)};
   // Without a caustic map the knob buys nothing and stays where it is.
   if (p.caustic <= 0.0) m.knobs[kCaustics].min_scale = m.knobs[kCaustics].max_scale = 1.0;

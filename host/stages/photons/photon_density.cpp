@@ -94,6 +94,8 @@ DensityResult PhotonDensity::estimate(const std::vector<RgQuery>& queries,
   DensityResult r;
   r.irradiance.assign(queries.size() * 3, 0.0f);
   r.noise.assign(queries.size() * 3, 0.0f);
+  r.blur.assign(queries.size() * 3, 0.0f);
+  r.blur_noise.assign(queries.size() * 3, 0.0f);
   r.found.assign(queries.size(), 0);
   if (queries.empty() || count_ == 0) return r;
   RgDensityParams p =
@@ -101,18 +103,20 @@ DensityResult PhotonDensity::estimate(const std::vector<RgQuery>& queries,
   ClKernel k = make_kernel(program_, "density_estimate");
   ClMem q = cl_.upload(queries);
   ClMem prm = cl_.buffer(sizeof p, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, &p);
-  ClMem out = cl_.buffer(queries.size() * 8 * sizeof(float), CL_MEM_WRITE_ONLY);
+  ClMem out = cl_.buffer(queries.size() * 16 * sizeof(float), CL_MEM_WRITE_ONLY);
   set_args(k, photons_, bounds_, q, prm, surface_tris_, surface_nodes_, occluder_tris_,
            occluder_nodes_, out);
   r.kernel_seconds = cl_.run(k, queries.size());
-  std::vector<float> host(queries.size() * 8);
+  std::vector<float> host(queries.size() * 16);
   cl_.read(out, host.data(), host.size() * sizeof(float));
   for (std::size_t i = 0; i < queries.size(); ++i) {
     for (int c = 0; c < 3; ++c) {
-      r.irradiance[3 * i + c] = host[8 * i + c];
-      r.noise[3 * i + c] = host[8 * i + 4 + c];
+      r.irradiance[3 * i + c] = host[16 * i + c];
+      r.noise[3 * i + c] = host[16 * i + 4 + c];
+      r.blur[3 * i + c] = host[16 * i + 8 + c];
+      r.blur_noise[3 * i + c] = host[16 * i + 12 + c];
     }
-    r.found[i] = static_cast<int>(host[8 * i + 3]);
+    r.found[i] = static_cast<int>(host[16 * i + 3]);
   }
   return r;
 }

@@ -57,6 +57,10 @@ struct DensityResult {
   // halves (its photons of even and of odd path index), at the full estimate's radius
   // and area (host/render/render_error.h).
   std::vector<float> noise;
+  // Its blur, RGB per query: the bias of the estimate at its chosen radius, from the
+  // estimates at two radii (0 where no radius was chosen, DensitySettings's ici_gamma
+  // 0), and the blur's own noise, its halves' half difference (cl/photon_density.cl).
+  std::vector<float> blur, blur_noise;
   std::vector<int> found;       // neighbours used per query
   double kernel_seconds = 0.0;  // device time (OpenCL profiling)
 };

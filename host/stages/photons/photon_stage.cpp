@@ -78,13 +78,14 @@ CausticEstimate caustic_irradiance(const ClContext& cl, const PhotonStage& st,
     if (set->empty()) continue;
     const PhotonDensity map(cl, *set, &st.geometry);
     const DensityResult e = map.estimate(queries, st.caustic_density);
-    if (out.irradiance.empty()) {
-      out.irradiance.assign(e.irradiance.size(), 0.0f);
-      out.noise.assign(e.irradiance.size(), 0.0f);
-    }
+    if (out.irradiance.empty())
+      for (std::vector<float>* v : {&out.irradiance, &out.noise, &out.blur, &out.blur_noise})
+        v->assign(e.irradiance.size(), 0.0f);
     for (std::size_t i = 0; i < out.irradiance.size(); ++i) {
       out.irradiance[i] += e.irradiance[i];
       out.noise[i] += e.noise[i];
+      out.blur[i] += e.blur[i];
+      out.blur_noise[i] += e.blur_noise[i];
     }
     out.device_seconds += e.kernel_seconds;
   }

@@ -48,8 +48,9 @@ PhotonStage run_photon_stage(const ClContext& cl, const ClScene& cs, const Scene
                              const PhotonStageSettings& settings, unsigned seed);
 
 struct CausticEstimate {
-  std::vector<float> irradiance;  // RGB per query; empty when the scene has no caustic map
-  std::vector<float> noise;       // RGB per query: the estimates' (DensityResult's), summed
+  std::vector<float> irradiance;        // RGB per query; empty when the scene has no caustic map
+  std::vector<float> noise;             // RGB per query: the estimates' (DensityResult's), summed
+  std::vector<float> blur, blur_noise;  // RGB per query: likewise
   double device_seconds = 0.0;
 };
 
