@@ -159,6 +159,18 @@ std::vector<RgQuery> queries_across(std::mt19937& rng, int count, float x0, floa
   return queries;
 }
 
+// The caustics' estimate as the tests below take it: 128 nearest photons, cone-filtered,
+// widened toward `range_count`, choosing its radius where ici_gamma > 0.
+DensitySettings cone_settings(unsigned range_count, float ici_gamma) {
+  DensitySettings d;
+  d.k = 128;
+  d.cone = true;
+  d.range_count = range_count;
+  d.max_radius = 0.3f;
+  d.ici_gamma = ici_gamma;
+  return d;
+}
+
 // The caustic estimate widened past its k-NN radius (DensitySettings::range_count with
 // the cone filter, --caustic-count): equal to the brute-force sum, over every photon
 // within the widened radius r = r_k sqrt(count / (k - 1)), of its power times
@@ -171,11 +183,7 @@ TEST(Photons, ConeFilteredRangeEstimateEqualsBruteForce) {
   std::vector<RgPhoton> photons = plain;
   build_kd_tree(photons);
   const std::vector<RgQuery> queries = queries_across(rng, 40, -0.5f, 0.025f, 0.3f);
-  DensitySettings d;
-  d.k = 128;
-  d.cone = true;
-  d.range_count = 700;
-  d.max_radius = 0.3f;
+  const DensitySettings d = cone_settings(700, 0.0f);
   ClContext cl;
   const DensityResult r = PhotonDensity(cl, photons).estimate(queries, d);
   for (std::size_t i = 0; i < queries.size(); ++i) {
@@ -215,12 +223,7 @@ TEST(Photons, RadiusChosenPerQueryMatchesBruteForceAndFollowsEdges) {
   std::vector<RgPhoton> photons = plain;
   build_kd_tree(photons);
   const std::vector<RgQuery> queries = queries_across(rng, 81, -0.4f, 0.01f, 0.5f);
-  DensitySettings d;
-  d.k = 128;
-  d.cone = true;
-  d.range_count = 1024;
-  d.max_radius = 0.3f;
-  d.ici_gamma = 2.0f;
+  const DensitySettings d = cone_settings(1024, 2.0f);
   ClContext cl;
   const PhotonDensity density(cl, photons);
   const DensityResult r = density.estimate(queries, d);
@@ -297,12 +300,7 @@ TEST(Photons, RadiusChosenPerQueryMatchesBruteForceAndFollowsEdges) {
 // halves' blurs are anti-correlated (cl/photon_density.cl). Held to 0.3 of it: without
 // the noise counted off it would read above the noise.
 TEST(Photons, BlurFromTwoRadiiMatchesTheTrueBias) {
-  DensitySettings d;
-  d.k = 128;
-  d.cone = true;
-  d.range_count = 1024;
-  d.max_radius = 0.3f;
-  d.ici_gamma = 2.0f;
+  const DensitySettings d = cone_settings(1024, 2.0f);
   ClContext cl;
   constexpr double kS = 0.1, kFloor = 10000.0, kRidge = 40000.0;
   for (const bool ridge : {true, false}) {

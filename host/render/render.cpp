@@ -253,8 +253,9 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   clock.begin("emitted");
   const EmitterImages ei =
       emitter_images(cl, cs, scene, w, h, o.seed, {.reflections = o.gather.max_depth > 0});
-  const bool reusable = reuse && reuse->width == w && reuse->height == h && reuse->seed == o.seed &&
-                        reuse->gather == o.gather && !reuse->chains.sampled.empty();
+  const bool reusable = reuse && reuse->scene == &scene && reuse->width == w &&
+                        reuse->height == h && reuse->seed == o.seed && reuse->gather == o.gather &&
+                        !reuse->chains.sampled.empty();
   ChainEmission ce = chain_emission(cl, cs, scene, primary.hits, primary.samples, w, h, o.gather,
                                     o.seed, reusable ? &reuse->chains : nullptr);
   r.terms[RG_TERM_EMITTED] = ei.emitted;
@@ -265,7 +266,7 @@ RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
   r.chain_emission_pixels = ce.pixels;
   r.chain_emission_reused = ce.reused;
   clock.end(ei.device_seconds + ce.device_seconds);
-  if (reuse) *reuse = {w, h, o.seed, o.gather, std::move(ce)};
+  if (reuse) *reuse = {&scene, w, h, o.seed, o.gather, std::move(ce)};
 
   const auto overlap_start = Clock::now();
   StageTime caustic_time;

@@ -82,8 +82,9 @@ struct RenderResult {
 // the chains' emission per pixel, which depends on the scene, the image size, the seed
 // and the GatherSettings alone, and costs a glass scene as much as the final gather
 // (cornell-caustics: 0.9 s of a 3.4 s pilot). A pixel the new camera samples add is
-// traced; a key that differs (another size, seed or settings) starts it afresh.
+// traced; a key that differs (another scene, size, seed or settings) starts it afresh.
 struct RenderReuse {
+  const Scene* scene = nullptr;  // the key: the same Scene object, unchanged between renders
   int width = 0, height = 0;
   unsigned seed = 0;
   GatherSettings gather;
@@ -91,7 +92,7 @@ struct RenderReuse {
 };
 
 // With `reuse`, the render takes from it what its key allows and leaves its own there:
-// the images are the same as without (tests/render_test.cpp).
+// the images are the same as without (tests/chain_emission_test.cpp).
 RenderResult render(vk::Context& vk, const ClContext& cl, const Scene& scene,
                     const RenderOptions& options, RenderReuse* reuse = nullptr);
 
