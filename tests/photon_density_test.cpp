@@ -159,6 +159,22 @@ std::vector<RgQuery> queries_across(std::mt19937& rng, int count, float x0, floa
   return queries;
 }
 
+// Brute force over `plain`: each photon's distance in the plane y = 0 from the query q,
+// and the distance to the k-th nearest.
+struct BruteNeighbours {
+  std::vector<double> dist;
+  double r_k = 0.0;
+};
+BruteNeighbours brute_neighbours(const std::vector<RgPhoton>& plain, const RgQuery& q, unsigned k) {
+  BruteNeighbours b;
+  for (const RgPhoton& p : plain)
+    b.dist.push_back(std::hypot(p.pos[0] - q.pos[0], p.pos[2] - q.pos[2]));
+  std::vector<double> sorted = b.dist;
+  std::nth_element(sorted.begin(), sorted.begin() + (k - 1), sorted.end());
+  b.r_k = sorted[k - 1];
+  return b;
+}
+
 // The caustics' estimate as the tests below take it: 128 nearest photons, cone-filtered,
 // widened toward `range_count`, choosing its radius where ici_gamma > 0.
 DensitySettings cone_settings(unsigned range_count, float ici_gamma) {
@@ -187,12 +203,9 @@ TEST(Photons, ConeFilteredRangeEstimateEqualsBruteForce) {
   ClContext cl;
   const DensityResult r = PhotonDensity(cl, photons).estimate(queries, d);
   for (std::size_t i = 0; i < queries.size(); ++i) {
-    std::vector<double> dist;
-    for (const RgPhoton& p : plain)
-      dist.push_back(std::hypot(p.pos[0] - queries[i].pos[0], p.pos[2] - queries[i].pos[2]));
-    std::vector<double> sorted = dist;
-    std::nth_element(sorted.begin(), sorted.begin() + (d.k - 1), sorted.end());
-    const double rk = sorted[d.k - 1];
+    const BruteNeighbours b = brute_neighbours(plain, queries[i], d.k);
+    const std::vector<double>& dist = b.dist;
+    const double rk = b.r_k;
     const double rad =
         std::min(rk * std::sqrt(double(d.range_count) / (d.k - 1)), double(d.max_radius));
     double sum = 0.0;
@@ -234,12 +247,9 @@ TEST(Photons, RadiusChosenPerQueryMatchesBruteForceAndFollowsEdges) {
   int judged = 0, near_edge = 0, smaller = 0;
   double err_chosen = 0.0, err_widest = 0.0;
   for (std::size_t i = 0; i < queries.size(); ++i) {
-    std::vector<double> dist;
-    for (const RgPhoton& p : plain)
-      dist.push_back(std::hypot(p.pos[0] - queries[i].pos[0], p.pos[2] - queries[i].pos[2]));
-    std::vector<double> sorted = dist;
-    std::nth_element(sorted.begin(), sorted.begin() + (d.k - 1), sorted.end());
-    const double r2 = sorted[d.k - 1] * sorted[d.k - 1];
+    const BruteNeighbours b = brute_neighbours(plain, queries[i], d.k);
+    const std::vector<double>& dist = b.dist;
+    const double r2 = b.r_k * b.r_k;
     const double w2 = std::min(r2 * d.range_count / (d.k - 1), double(d.max_radius) * d.max_radius);
     const int nr = std::clamp(static_cast<int>(std::lround(std::log2(w2 / r2))) + 1, 2, 8);
     std::vector<double> rad(static_cast<std::size_t>(nr)), est(rad.size());
